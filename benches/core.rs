@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use hstraj::paper::paper_problem;
-use hstraj::{harmony_search, Control, Evaluator, HarmonyConfig, Problem};
+use hstraj::{harmony_search, Constraints, Control, Evaluator, HarmonyConfig, Problem};
 use std::hint::black_box;
 
 /// A reproducible problem of any size: smooth random-walk via-points, paper-like limits.
@@ -33,7 +33,7 @@ fn candidate_evaluation(c: &mut Criterion) {
     });
     // As the search meets most candidates late in a run: worse than the memory's worst, and
     // turned away on the acceleration and jerk peaks alone.
-    let cutoff = hstraj::evaluate::Rank { key: 1e-3 * evaluator.rank(&problem, &shape).key, violation: 0.0 };
+    let cutoff = hstraj::Rank { key: 1e-3 * evaluator.rank(&problem, &shape).key, violation: 0.0 };
     c.bench_function("evaluate/paper rank_if_better, rejected early", |b| {
         b.iter(|| evaluator.rank_if_better(&problem, black_box(&shape), &cutoff))
     });
@@ -46,7 +46,7 @@ fn full_search(c: &mut Criterion) {
     group.bench_function("paper/200k iterations", |b| {
         b.iter_batched(
             Control::default,
-            |control| harmony_search(&problem, &HarmonyConfig::default(), &control).unwrap(),
+            |control| harmony_search(&problem, &HarmonyConfig::default(), Constraints::TimeScaling, &control).unwrap(),
             BatchSize::SmallInput,
         )
     });
@@ -63,7 +63,7 @@ fn scaling(c: &mut Criterion) {
             let config = HarmonyConfig { iterations: ITERATIONS, ..HarmonyConfig::default() };
             group.throughput(Throughput::Elements(ITERATIONS));
             group.bench_with_input(BenchmarkId::new(format!("joints={joints}"), points), &problem, |b, problem| {
-                b.iter(|| harmony_search(problem, &config, &Control::default()).unwrap())
+                b.iter(|| harmony_search(problem, &config, Constraints::TimeScaling, &Control::default()).unwrap())
             });
         }
     }

@@ -1,16 +1,67 @@
-//! Errors of the core. Every message names the quantity, the joint or index, and the value,
-//! so that a user reading it at the Python prompt knows what to fix.
+//! Errors of the core. Every error names the quantity, the joint or index, and the value, both
+//! in its message (for a user reading it at the Python prompt) and as fields (for code that
+//! handles it: the binding turns them into attributes of the Python exception).
+
+use std::fmt;
 
 use thiserror::Error;
+
+/// Where in an input a bad value sits, 0-based as in numpy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Index {
+    /// A scalar setting.
+    None,
+    /// Entry i of a 1-D array that is not per joint (intervals, times).
+    Entry(usize),
+    /// The entry of joint j in a per-joint array (limits).
+    Joint(usize),
+    /// Via-point k of joint j.
+    PointJoint { point: usize, joint: usize },
+}
+
+impl Index {
+    /// The joint the index names, if any.
+    pub fn joint(self) -> Option<usize> {
+        match self {
+            Index::Joint(j) | Index::PointJoint { joint: j, .. } => Some(j),
+            Index::None | Index::Entry(_) => None,
+        }
+    }
+}
+
+impl fmt::Display for Index {
+    /// `[joint 2]`, `[3]`, `[point 1, joint 0]`, or nothing for a scalar.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Index::None => Ok(()),
+            Index::Entry(i) => write!(f, "[{i}]"),
+            Index::Joint(j) => write!(f, "[joint {j}]"),
+            Index::PointJoint { point, joint } => write!(f, "[point {point}, joint {joint}]"),
+        }
+    }
+}
+
+/// What kind of mistake an error reports; the binding maps each to one Python exception class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// An argument that is wrong whatever the rest of the problem (NaN, a negative limit, a
+    /// wrong length, an unknown name, a setting out of its range).
+    InvalidArgument,
+    /// Valid arguments that together admit no motion (no joint moves, a via-point outside
+    /// the position limits).
+    Infeasible,
+    /// The arithmetic of these values leaves the range of f64.
+    NumericalRange,
+}
 
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum HstrajError {
     /// A value that must be finite is NaN or infinite.
-    #[error("{quantity}[{index}] must be finite, got {value}")]
-    NotFinite { quantity: &'static str, index: String, value: f64 },
+    #[error("{quantity}{index} must be finite, got {value}")]
+    NotFinite { quantity: &'static str, index: Index, value: f64 },
     /// A value that must be strictly positive is zero or negative.
-    #[error("{quantity}[{index}] must be positive, got {value}")]
-    NotPositive { quantity: &'static str, index: String, value: f64 },
+    #[error("{quantity}{index} must be positive, got {value}")]
+    NotPositive { quantity: &'static str, index: Index, value: f64 },
     /// An array has the wrong length.
     #[error("{quantity} must have length {expected}, got {got}")]
     WrongLength { quantity: &'static str, expected: usize, got: usize },
@@ -18,39 +69,100 @@ pub enum HstrajError {
     #[error("{quantity} must be at least {minimum}, got {got}")]
     TooFew { quantity: &'static str, minimum: usize, got: usize },
     /// A parameter outside its allowed range.
-    #[error("{quantity} must be in {range}, got {value}")]
-    OutOfRange { quantity: &'static str, range: &'static str, value: f64 },
+    #[error("{quantity}{index} must be in {range}, got {value}")]
+    OutOfRange { quantity: &'static str, index: Index, range: &'static str, value: f64 },
+    /// A lower bound that is not below its upper bound.
+    #[error("{quantity}{index} = {value} must be below {upper_quantity}{index} = {upper}")]
+    NotBelow { quantity: &'static str, index: Index, value: f64, upper_quantity: &'static str, upper: f64 },
+    /// A name that is not one of the choices.
+    #[error("{quantity} must be one of {choices}, got {got:?}")]
+    UnknownName { quantity: &'static str, choices: &'static str, got: String },
     /// A problem that has no solution as posed.
-    #[error("{0}")]
-    Infeasible(String),
+    #[error("{reason}")]
+    Infeasible { quantity: &'static str, index: Index, value: Option<f64>, reason: String },
     /// The arithmetic left the range of f64 (values too large or too small).
-    #[error("numerical overflow: {0}")]
+    #[error("numerical overflow: {0}; rescale the units of the waypoints or the limits")]
     Overflow(String),
-    /// The run was stopped by its callback (Ctrl-C in the binding).
-    #[error("interrupted")]
-    Interrupted,
+}
+
+impl HstrajError {
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            HstrajError::Infeasible { .. } => ErrorKind::Infeasible,
+            HstrajError::Overflow(_) => ErrorKind::NumericalRange,
+            _ => ErrorKind::InvalidArgument,
+        }
+    }
+
+    /// The input the error is about (`None` for an overflow, which no single input causes).
+    pub fn quantity(&self) -> Option<&'static str> {
+        match self {
+            HstrajError::NotFinite { quantity, .. }
+            | HstrajError::NotPositive { quantity, .. }
+            | HstrajError::WrongLength { quantity, .. }
+            | HstrajError::TooFew { quantity, .. }
+            | HstrajError::OutOfRange { quantity, .. }
+            | HstrajError::NotBelow { quantity, .. }
+            | HstrajError::UnknownName { quantity, .. }
+            | HstrajError::Infeasible { quantity, .. } => Some(quantity),
+            HstrajError::Overflow(_) => None,
+        }
+    }
+
+    pub fn index(&self) -> Index {
+        match self {
+            HstrajError::NotFinite { index, .. }
+            | HstrajError::NotPositive { index, .. }
+            | HstrajError::OutOfRange { index, .. }
+            | HstrajError::NotBelow { index, .. }
+            | HstrajError::Infeasible { index, .. } => *index,
+            _ => Index::None,
+        }
+    }
+
+    /// The offending value, when it is a number (a length for `WrongLength` and `TooFew`).
+    pub fn value(&self) -> Option<f64> {
+        match self {
+            HstrajError::NotFinite { value, .. }
+            | HstrajError::NotPositive { value, .. }
+            | HstrajError::OutOfRange { value, .. }
+            | HstrajError::NotBelow { value, .. } => Some(*value),
+            HstrajError::WrongLength { got, .. } | HstrajError::TooFew { got, .. } => Some(*got as f64),
+            HstrajError::Infeasible { value, .. } => *value,
+            HstrajError::UnknownName { .. } | HstrajError::Overflow(_) => None,
+        }
+    }
 }
 
 pub type Result<T> = std::result::Result<T, HstrajError>;
 
-/// Index label "joint 2, point 3" style, 0-based as in numpy.
-pub(crate) fn joint_point(joint: usize, point: usize) -> String {
-    format!("point {point}, joint {joint}")
-}
-
-pub(crate) fn check_finite(quantity: &'static str, index: impl FnOnce() -> String, value: f64) -> Result<()> {
+pub(crate) fn check_finite(quantity: &'static str, index: Index, value: f64) -> Result<()> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(HstrajError::NotFinite { quantity, index: index(), value })
+        Err(HstrajError::NotFinite { quantity, index, value })
     }
 }
 
-pub(crate) fn check_positive(quantity: &'static str, index: impl Fn() -> String, value: f64) -> Result<()> {
-    check_finite(quantity, &index, value)?;
+pub(crate) fn check_positive(quantity: &'static str, index: Index, value: f64) -> Result<()> {
+    check_finite(quantity, index, value)?;
     if value > 0.0 {
         Ok(())
     } else {
-        Err(HstrajError::NotPositive { quantity, index: index(), value })
+        Err(HstrajError::NotPositive { quantity, index, value })
+    }
+}
+
+/// `value` within `range` (inclusive), or `OutOfRange` with the range written as `label`.
+pub(crate) fn check_range(
+    quantity: &'static str,
+    label: &'static str,
+    value: f64,
+    range: std::ops::RangeInclusive<f64>,
+) -> Result<()> {
+    if range.contains(&value) {
+        Ok(())
+    } else {
+        Err(HstrajError::OutOfRange { quantity, index: Index::None, range: label, value })
     }
 }

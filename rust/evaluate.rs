@@ -6,10 +6,15 @@
 //! `max(V/VC, sqrt(A/AC), cbrt(J/JC))` over joints, and the max over joints can be taken
 //! before the roots: one `sqrt` and one `cbrt` per candidate, not one per joint.
 
+use crate::harmony::Rank;
 use crate::peaks::{joint_position_range, JointPeaks, PeakBuffers};
 use crate::problem::{PositionLimits, Problem};
-use crate::real::Dual;
 use crate::spline::{gather_joint, knot_positions, SplineSystem};
+
+/// How far past a limit a peak may lie, relative to the limit, and still count as feasible:
+/// the exact time scaling lands on an active limit to within a few ulps, on either side.
+/// The one tolerance of the package (the binding exports it as `FEASIBILITY_TOLERANCE`).
+pub const FEASIBILITY_TOLERANCE: f64 = 1e-9;
 
 /// Peaks of every joint for one set of intervals.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,6 +46,28 @@ impl Peaks {
     pub fn position_violation(&self, problem: &Problem) -> f64 {
         let Some(limits) = problem.position_limits() else { return 0.0 };
         self.position_range.iter().enumerate().fold(0.0f64, |worst, (j, &range)| worst.max(overshoot(limits, j, range)))
+    }
+
+    /// The violation measure of the package: the largest of peak / limit - 1 over joints and
+    /// quantities, and of the position overshoot relative to the joint's range (negative
+    /// when every limit holds with room to spare). Needs the position range
+    /// (`Evaluator::peaks_with_positions`) when the problem has position limits.
+    pub fn max_violation(&self, problem: &Problem) -> f64 {
+        let (v, a, j) = self.limit_ratios(problem);
+        let kinematic = v.max(a).max(j) - 1.0;
+        match problem.position_limits() {
+            None => kinematic,
+            Some(limits) => self
+                .position_range
+                .iter()
+                .enumerate()
+                .fold(kinematic, |worst, (joint, &range)| worst.max(overshoot(limits, joint, range))),
+        }
+    }
+
+    /// Every limit holds within `FEASIBILITY_TOLERANCE`.
+    pub fn feasible(&self, problem: &Problem) -> bool {
+        self.max_violation(problem) <= FEASIBILITY_TOLERANCE
     }
 
     /// The kinematic peaks are finite (NaN reaches the jerk integral).
@@ -162,7 +189,7 @@ impl Evaluator {
     #[inline]
     fn solve(&mut self, problem: &Problem, h: &[f64]) {
         self.system.factor(h);
-        self.system.solve(problem, h, &mut self.positions, &mut self.accelerations);
+        self.system.solve(problem.n_joints(), problem.knots(), h, &mut self.positions, &mut self.accelerations);
         self.buffers.compute(h, self.system.inverse_intervals(), &self.positions, &self.accelerations);
     }
 
@@ -232,7 +259,7 @@ impl Evaluator {
             return rank.better_than(cutoff).then_some(rank);
         }
         self.system.factor(shape);
-        self.system.solve_accelerations(problem, &mut self.accelerations);
+        self.system.solve_accelerations(problem.n_joints(), problem.knot_differences(), &mut self.accelerations);
         let inv_h = self.system.inverse_intervals();
         self.buffers.compute_acceleration_and_jerk(shape, inv_h, &self.accelerations);
         let [_, acceleration, jerk] = max_ratios(problem, &self.buffers, false);
@@ -241,7 +268,7 @@ impl Evaluator {
         if cubed_time(duration, 0.0, acceleration, jerk) >= cutoff.key {
             return None;
         }
-        knot_positions(problem, shape, &self.accelerations, &mut self.positions);
+        knot_positions(problem.n_joints(), problem.knots().0, shape, &self.accelerations, &mut self.positions);
         self.buffers.compute_velocity(shape, inv_h, &self.positions, &self.accelerations);
         let velocity = max_ratios(problem, &self.buffers, true)[0];
         let jerk_squared_integral: f64 = self.buffers.jerk_squared_integral[..problem.n_joints()].iter().sum();
@@ -291,63 +318,9 @@ impl Summary {
     }
 }
 
-/// How the search orders candidates: feasibility first, then a key monotone in the
-/// objective.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Rank {
-    pub key: f64,
-    pub violation: f64,
-}
-
-impl Rank {
-    pub const WORST: Rank = Rank { key: f64::INFINITY, violation: f64::INFINITY };
-
-    /// Smaller violation wins, then the smaller key (Deb's rules). NaN never wins.
-    #[inline]
-    pub fn better_than(&self, other: &Rank) -> bool {
-        if self.violation != other.violation {
-            self.violation < other.violation
-        } else {
-            self.key < other.key
-        }
-    }
-}
-
 /// The objective at given intervals (not rescaled): `k_T N sum(h) + k_J sum_j int jerk^2`.
 pub fn objective_at(problem: &Problem, peaks: &Peaks, h: &[f64]) -> f64 {
     let o = problem.objective();
     let jerk: f64 = peaks.joints.iter().map(|p| p.jerk_squared_integral).sum();
     o.time_weight * problem.n_joints() as f64 * h.iter().sum::<f64>() + o.jerk_weight * jerk
-}
-
-/// The objective at `h` and its exact gradient. The time term is linear (gradient `k_T N`);
-/// the jerk term `sum_j sum_i (a[i+1] - a[i])^2 / h[i]` is differentiated in forward mode,
-/// one pass of the spline solve on dual numbers per interval.
-pub fn objective_and_gradient(problem: &Problem, evaluator: &mut Evaluator, h: &[f64], gradient: &mut [f64]) -> f64 {
-    let value = objective_at(problem, evaluator.peaks(problem, h), h);
-    let o = problem.objective();
-    let time_slope = o.time_weight * problem.n_joints() as f64;
-    gradient.iter_mut().for_each(|g| *g = time_slope);
-    if o.is_minimum_time() {
-        return value;
-    }
-    let nj = problem.n_joints();
-    let mut system = SplineSystem::<Dual>::new(problem.n_points());
-    let mut accelerations = vec![Dual::from(0.0); problem.n_knots() * nj];
-    let mut dual_h: Vec<Dual> = h.iter().map(|&x| Dual::from(x)).collect();
-    for k in 0..h.len() {
-        dual_h[k] = Dual::variable(h[k]);
-        system.factor(&dual_h);
-        system.solve_accelerations(problem, &mut accelerations);
-        let rows = accelerations.chunks_exact(nj);
-        let mut jerk_squared_integral = Dual::from(0.0);
-        for ((a0, a1), &hi) in rows.clone().zip(rows.skip(1)).zip(&dual_h) {
-            for (&x0, &x1) in a0.iter().zip(a1) {
-                jerk_squared_integral += (x1 - x0) * (x1 - x0) / hi;
-            }
-        }
-        gradient[k] += o.jerk_weight * jerk_squared_integral.derivative;
-        dual_h[k] = Dual::from(h[k]);
-    }
-    value
 }

@@ -1,12 +1,24 @@
 //! hstraj: minimum-time joint trajectories through via-points, as clamped cubic splines with
 //! two extra knots, timed by Harmony Search (Tangpattanakul & Artrit 2009).
 //!
+//! Layers, each using only those above it:
+//!
+//! - `real`, `error`: the number type (f64 or a dual number) and the typed errors;
+//! - `spline`, `peaks`: leaf kernels over slices (the tridiagonal spline solve, exact peaks);
+//! - `problem`: validated via-points, limits and objective;
+//! - `evaluate`: the allocation-free evaluator of a candidate (peaks, time scaling, rank);
+//! - `nlp`: the objective, constraint vector and their exact derivatives, for SLSQP;
+//! - `harmony`: generic Harmony Search over any `Fitness` (it knows nothing of splines);
+//! - `search`: the time-scaling and penalty fitnesses, and the problem-level searches;
+//! - `trajectory`: a solved motion and its exact sampling; `paper`: the benchmark data.
+//!
 //! The core is pure Rust (no Python needed for `cargo test` / `cargo bench`); the pyo3
 //! binding lives behind the `python` feature in `python/`.
 
-pub mod constraints;
 pub mod error;
 pub mod evaluate;
+pub mod harmony;
+pub mod nlp;
 pub mod paper;
 pub mod peaks;
 pub mod problem;
@@ -18,8 +30,9 @@ pub mod trajectory;
 #[cfg(feature = "python")]
 mod python;
 
-pub use error::{HstrajError, Result};
-pub use evaluate::{Evaluator, Peaks, Score};
+pub use error::{ErrorKind, HstrajError, Index, Result};
+pub use evaluate::{Evaluator, Peaks, Score, FEASIBILITY_TOLERANCE};
+pub use harmony::{Control, Fitness, HarmonyConfig, Rank, SearchRun, Termination, Variant};
 pub use problem::{Objective, Problem};
-pub use search::{harmony_search, harmony_search_runs, Constraints, Control, HarmonyConfig, SearchResult, Variant};
+pub use search::{harmony_search, harmony_search_runs, Constraints, SearchResult};
 pub use trajectory::{JointState, Trajectory};

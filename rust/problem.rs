@@ -2,7 +2,9 @@
 //! objective weights. A `Problem` is validated once, at construction, so that everything
 //! downstream (spline, peaks, search) can assume finite, positive, well-shaped data.
 
-use crate::error::{check_finite, check_positive, joint_point, HstrajError, Result};
+use crate::error::{check_finite, check_positive, HstrajError, Index, Result};
+use crate::peaks::{joint_position_range, PeakBuffers};
+use crate::spline::{gather_joint, knot_constants, SplineSystem};
 
 /// Weights of the time-jerk objective of Gasparetto & Zanotto:
 /// `F = time_weight * N * sum(h) + jerk_weight * sum_j integral(jerk_j^2)`.
@@ -84,14 +86,14 @@ impl Problem {
                 return Err(HstrajError::WrongLength { quantity, expected: n_joints, got: limits.len() });
             }
             for (j, &v) in limits.iter().enumerate() {
-                check_positive(quantity, || format!("joint {j}"), v)?;
+                check_positive(quantity, Index::Joint(j), v)?;
             }
         }
         let mut waypoints = vec![0.0; n_points * n_joints];
         for k in 0..n_points {
             for j in 0..n_joints {
                 let v = waypoints_rows[k * n_joints + j];
-                check_finite("waypoints", || joint_point(j, k), v)?;
+                check_finite("waypoints", Index::PointJoint { point: k, joint: j }, v)?;
                 waypoints[j * n_points + k] = v;
             }
         }
@@ -100,19 +102,14 @@ impl Problem {
             w.iter().any(|&v| v != w[0])
         });
         if !moves {
-            return Err(HstrajError::Infeasible(
-                "waypoints: no joint moves (every via-point is the same), so there is no motion to time".into(),
-            ));
+            return Err(HstrajError::Infeasible {
+                quantity: "waypoints",
+                index: Index::None,
+                value: None,
+                reason: "waypoints: no joint moves (every via-point is the same), so there is no motion to time".into(),
+            });
         }
-        let n_knots = n_points + 2;
-        let mut knot_constants = vec![0.0; n_knots * n_joints];
-        for k in 0..n_knots {
-            for j in 0..n_joints {
-                knot_constants[k * n_joints + j] = waypoints[j * n_points + crate::spline::via_index(k, n_points)];
-            }
-        }
-        let knot_differences =
-            (0..(n_knots - 1) * n_joints).map(|i| knot_constants[i + n_joints] - knot_constants[i]).collect();
+        let (knot_constants, knot_differences) = knot_constants(&waypoints, n_joints);
         let problem = Problem {
             knot_constants,
             knot_differences,
@@ -139,24 +136,31 @@ impl Problem {
                 return Err(HstrajError::WrongLength { quantity, expected: self.n_joints, got: limits.len() });
             }
             for (j, &v) in limits.iter().enumerate() {
-                check_finite(quantity, || format!("joint {j}"), v)?;
+                check_finite(quantity, Index::Joint(j), v)?;
             }
         }
         for j in 0..self.n_joints {
             if lower[j] >= upper[j] {
-                return Err(HstrajError::Infeasible(format!(
-                    "min_position[joint {j}] = {} must be below max_position[joint {j}] = {}",
-                    lower[j], upper[j]
-                )));
+                return Err(HstrajError::NotBelow {
+                    quantity: "min_position",
+                    index: Index::Joint(j),
+                    value: lower[j],
+                    upper_quantity: "max_position",
+                    upper: upper[j],
+                });
             }
             for (k, &q) in self.joint_waypoints(j).iter().enumerate() {
                 if q < lower[j] || q > upper[j] {
-                    return Err(HstrajError::Infeasible(format!(
-                        "waypoints[{}] = {q} lies outside the position limits [{}, {}]",
-                        joint_point(j, k),
-                        lower[j],
-                        upper[j]
-                    )));
+                    let index = Index::PointJoint { point: k, joint: j };
+                    return Err(HstrajError::Infeasible {
+                        quantity: "waypoints",
+                        index,
+                        value: Some(q),
+                        reason: format!(
+                            "waypoints{index} = {q} lies outside the position limits [{}, {}]",
+                            lower[j], upper[j]
+                        ),
+                    });
                 }
             }
         }
@@ -167,15 +171,9 @@ impl Problem {
     /// Sets the objective weights; `time_weight > 0` (without it the best motion is an
     /// infinitely slow one) and `jerk_weight >= 0`.
     pub fn with_objective(mut self, objective: Objective) -> Result<Problem> {
-        check_positive("time_weight", String::new, objective.time_weight)?;
-        check_finite("jerk_weight", String::new, objective.jerk_weight)?;
-        if objective.jerk_weight < 0.0 {
-            return Err(HstrajError::OutOfRange {
-                quantity: "jerk_weight",
-                range: "[0, inf)",
-                value: objective.jerk_weight,
-            });
-        }
+        check_positive("time_weight", Index::None, objective.time_weight)?;
+        check_finite("jerk_weight", Index::None, objective.jerk_weight)?;
+        crate::error::check_range("jerk_weight", "[0, inf)", objective.jerk_weight, 0.0..=f64::INFINITY)?;
         self.objective = objective;
         Ok(self)
     }
@@ -197,16 +195,6 @@ impl Problem {
     pub fn joint_waypoints(&self, joint: usize) -> &[f64] {
         &self.waypoints[joint * self.n_points..(joint + 1) * self.n_points]
     }
-    /// Row-major `(n_points, n_joints)` copy, the layout the constructor takes.
-    pub fn waypoints_rows(&self) -> Vec<f64> {
-        let mut rows = vec![0.0; self.waypoints.len()];
-        for j in 0..self.n_joints {
-            for k in 0..self.n_points {
-                rows[k * self.n_joints + j] = self.waypoints[j * self.n_points + k];
-            }
-        }
-        rows
-    }
     pub fn max_velocity(&self) -> &[f64] {
         &self.max_velocity
     }
@@ -216,10 +204,15 @@ impl Problem {
     pub fn max_jerk(&self) -> &[f64] {
         &self.max_jerk
     }
-    pub(crate) fn knot_constants(&self) -> &[f64] {
-        &self.knot_constants
+    /// The knot-major constant parts of the knot positions and their differences
+    /// (`spline::knot_constants`), what the spline kernels take.
+    #[inline]
+    pub fn knots(&self) -> (&[f64], &[f64]) {
+        (&self.knot_constants, &self.knot_differences)
     }
-    pub(crate) fn knot_differences(&self) -> &[f64] {
+    /// The differences alone (all the acceleration solve needs).
+    #[inline]
+    pub fn knot_differences(&self) -> &[f64] {
         &self.knot_differences
     }
     /// `[1/VC, 1/AC, 1/JC]` of each joint.
@@ -243,32 +236,60 @@ impl Problem {
             });
         }
         for (i, &h) in intervals.iter().enumerate() {
-            check_positive("intervals", || i.to_string(), h)?;
+            check_positive("intervals", Index::Entry(i), h)?;
         }
         Ok(())
     }
 
     /// Rejects data whose spline arithmetic overflows f64 (huge via-points or limits whose
-    /// ratios leave the f64 range), so that no result can silently carry inf or NaN.
+    /// ratios leave the f64 range), so that no result can silently carry inf or NaN. Calls
+    /// the spline and peak kernels directly (this module sits below the evaluator).
     fn check_arithmetic(&self) -> Result<()> {
-        let mut evaluator = crate::evaluate::Evaluator::new(self);
         let equal = vec![1.0; self.n_intervals()];
-        let peaks = evaluator.peaks_with_positions(self, &equal);
-        let scale = peaks.min_feasible_scale(self);
-        let overflow = |what: String| {
-            Err(HstrajError::Overflow(format!("{what}; rescale the units of the waypoints or the limits")))
-        };
-        if !(scale.is_finite() && scale > 0.0 && peaks.all_finite()) {
-            return overflow(format!(
+        let (scale, finite) = self.probe(&equal);
+        if !(scale.is_finite() && scale > 0.0 && finite) {
+            return Err(HstrajError::Overflow(format!(
                 "the spline through these waypoints leaves the range of f64 (time scale {scale:e})"
-            ));
+            )));
         }
         // The motion at its feasible scale must be representable too (huge or tiny limits).
         let scaled: Vec<f64> = equal.iter().map(|h| h * scale).collect();
         let total: f64 = scaled.iter().sum();
-        if !(total.is_finite() && total > 0.0 && evaluator.peaks_with_positions(self, &scaled).all_finite()) {
-            return overflow(format!("the motion within these limits leaves the range of f64 (duration {total:e} s)"));
+        if !(total.is_finite() && total > 0.0 && self.probe(&scaled).1) {
+            return Err(HstrajError::Overflow(format!(
+                "the motion within these limits leaves the range of f64 (duration {total:e} s)"
+            )));
         }
         Ok(())
+    }
+
+    /// The smallest feasible time scale of intervals `h`, and whether every peak and
+    /// position extreme of the spline there is finite.
+    fn probe(&self, h: &[f64]) -> (f64, bool) {
+        let (n, nj) = (self.n_knots(), self.n_joints);
+        let mut system = SplineSystem::new(self.n_points);
+        let (mut positions, mut accelerations) = (vec![0.0; n * nj], vec![0.0; n * nj]);
+        system.factor(h);
+        system.solve(nj, self.knots(), h, &mut positions, &mut accelerations);
+        let mut peaks = PeakBuffers::new(nj);
+        peaks.compute(h, system.inverse_intervals(), &positions, &accelerations);
+        let (mut q, mut a) = (vec![0.0; n], vec![0.0; n]);
+        let mut finite = true;
+        let mut ratios = [0.0f64; 3];
+        // Divisions, not the reciprocals of `inverse_limits`: a subnormal limit has an
+        // infinite reciprocal, though the data are representable.
+        for j in 0..nj {
+            let joint = peaks.joint(j);
+            gather_joint(&positions, nj, j, &mut q);
+            gather_joint(&accelerations, nj, j, &mut a);
+            let (low, high) = joint_position_range(h, &q, &a);
+            finite &= [joint.velocity, joint.acceleration, joint.jerk, joint.jerk_squared_integral, low, high]
+                .iter()
+                .all(|v| v.is_finite());
+            ratios[0] = ratios[0].max(joint.velocity / self.max_velocity[j]);
+            ratios[1] = ratios[1].max(joint.acceleration / self.max_acceleration[j]);
+            ratios[2] = ratios[2].max(joint.jerk / self.max_jerk[j]);
+        }
+        (ratios[0].max(ratios[1].sqrt()).max(ratios[2].cbrt()), finite)
     }
 }

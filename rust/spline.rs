@@ -9,14 +9,34 @@
 //! velocity-continuity equations at knots `1..n-1` keeps the system tridiagonal, and its
 //! matrix depends on the intervals only, so one factorisation serves every joint.
 
-use crate::problem::Problem;
+//!
+//! A leaf kernel: it sees slices (the knot-major constant parts of the knot positions and
+//! their differences, see `knot_constants`), not the `Problem` they come from.
+
 use crate::real::Real;
 
 /// Which via-point gives the constant part `c[k]` of knot k's position (the extra knots
 /// take the neighbouring end point's).
 #[inline]
-pub fn via_index(knot: usize, n_points: usize) -> usize {
+fn via_index(knot: usize, n_points: usize) -> usize {
     knot.saturating_sub(1).min(n_points - 1)
+}
+
+/// The constant parts `c[k * N + j]` of the knot positions (knot-major) from joint-major
+/// via-points (`waypoints[j * m + k]`), and their differences `c[k + 1] - c[k]`: the
+/// right-hand side of the spline system is made of these, and they do not depend on the
+/// intervals.
+pub fn knot_constants(waypoints: &[f64], n_joints: usize) -> (Vec<f64>, Vec<f64>) {
+    let n_points = waypoints.len() / n_joints;
+    let n_knots = n_points + 2;
+    let mut constants = vec![0.0; n_knots * n_joints];
+    for k in 0..n_knots {
+        for j in 0..n_joints {
+            constants[k * n_joints + j] = waypoints[j * n_points + via_index(k, n_points)];
+        }
+    }
+    let differences = (0..(n_knots - 1) * n_joints).map(|i| constants[i + n_joints] - constants[i]).collect();
+    (constants, differences)
 }
 
 /// Factorised tridiagonal system for one set of intervals, and its scratch buffers.
@@ -114,20 +134,29 @@ impl<T: Real> SplineSystem<T> {
     /// loop: the joints' recurrences are independent, and running them side by side lets the
     /// CPU overlap (and vectorise) what would otherwise be one serial chain per joint
     /// (measured with the other changes of that commit: 350 -> 265 ns a candidate).
-    /// `factor` must have been called with the same `h`.
-    pub fn solve(&self, problem: &Problem, h: &[T], positions: &mut [T], accelerations: &mut [T]) {
-        self.solve_accelerations(problem, accelerations);
-        knot_positions(problem, h, accelerations, positions);
+    /// `factor` must have been called with the same `h`; `constants` and `differences` are
+    /// those of `knot_constants`.
+    pub fn solve(
+        &self,
+        n_joints: usize,
+        (constants, differences): (&[f64], &[f64]),
+        h: &[T],
+        positions: &mut [T],
+        accelerations: &mut [T],
+    ) {
+        self.solve_accelerations(n_joints, differences, accelerations);
+        knot_positions(n_joints, constants, h, accelerations, positions);
     }
 
     /// The knot accelerations alone (what acceleration and jerk peaks need), knot-major.
-    pub fn solve_accelerations(&self, problem: &Problem, accelerations: &mut [T]) {
-        let nj = problem.n_joints();
+    /// `differences` are `c[k + 1] - c[k]`, knot-major (`knot_constants`).
+    pub fn solve_accelerations(&self, n_joints: usize, differences: &[f64], accelerations: &mut [T]) {
+        let nj = n_joints;
         let m = self.n_points;
         let n = m + 2;
         debug_assert_eq!(accelerations.len(), n * nj);
-        // d[k] = c[k+1] - c[k]: differences of the constant knot positions (h-independent).
-        let d = problem.knot_differences();
+        debug_assert_eq!(differences.len(), (n - 1) * nj);
+        let d = differences;
         // Rows as exact chunks, columns zipped: the loops carry no bounds checks. Row 0 and
         // row n-1 are a[0] = a[n-1] = 0.
         let (zero, six) = (T::from(0.0), T::from(6.0));
@@ -165,11 +194,11 @@ impl<T: Real> SplineSystem<T> {
 
 /// Knot positions from the knot accelerations: the via-points, and the two extra knots
 /// `q[1] = q[0] + h[0]^2 a[1] / 6` and `q[n-2] = q[n-1] + h[n-2]^2 a[n-2] / 6` (zero end
-/// velocity). Knot-major, like the accelerations.
-pub fn knot_positions<T: Real>(problem: &Problem, h: &[T], accelerations: &[T], positions: &mut [T]) {
-    let nj = problem.n_joints();
-    let n = problem.n_knots();
-    for (q, &c) in positions.iter_mut().zip(problem.knot_constants()) {
+/// velocity). Knot-major, like the accelerations; `constants` from `knot_constants`.
+pub fn knot_positions<T: Real>(n_joints: usize, constants: &[f64], h: &[T], accelerations: &[T], positions: &mut [T]) {
+    let nj = n_joints;
+    let n = h.len() + 1;
+    for (q, &c) in positions.iter_mut().zip(constants) {
         *q = T::from(c);
     }
     let six = T::from(6.0);

@@ -1,47 +1,41 @@
 //! A planned motion: knot times, knot positions (the two extra knots included) and knot
-//! accelerations of every joint, and exact sampling of position, velocity, acceleration and
-//! jerk at any time.
+//! accelerations of every joint, solved once, and exact sampling of position, velocity,
+//! acceleration and jerk at any time (one interval lookup for all joints, as ruckig's
+//! `at_time`).
 
-use crate::error::{HstrajError, Result};
+use crate::error::{check_positive, HstrajError, Index, Result};
 use crate::peaks::{interval_end_velocities, position_in_interval};
 use crate::problem::Problem;
-use crate::spline::{gather_joint, SplineSystem};
+use crate::spline::SplineSystem;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     n_joints: usize,
     intervals: Vec<f64>,
     knot_times: Vec<f64>,
-    /// Joint-major, `n_knots` per joint.
+    /// Knot-major, `positions[k * N + j]`: one time's joints are contiguous.
     positions: Vec<f64>,
     accelerations: Vec<f64>,
 }
 
-/// The state of every joint at one time.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The state of one joint at one time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct JointState {
     pub position: f64,
     pub velocity: f64,
     pub acceleration: f64,
+    /// Jerk is piecewise constant; at a knot, the value of the interval that starts there.
     pub jerk: f64,
 }
 
 impl Trajectory {
     pub fn new(problem: &Problem, intervals: &[f64]) -> Result<Trajectory> {
         problem.check_intervals(intervals)?;
-        let n = problem.n_knots();
+        let (n, nj) = (problem.n_knots(), problem.n_joints());
         let mut system = SplineSystem::new(problem.n_points());
         system.factor(intervals);
-        let nj = problem.n_joints();
-        let (mut knot_major_q, mut knot_major_a) = (vec![0.0; n * nj], vec![0.0; n * nj]);
-        system.solve(problem, intervals, &mut knot_major_q, &mut knot_major_a);
-        let mut positions = vec![0.0; n * nj];
-        let mut accelerations = vec![0.0; n * nj];
-        for j in 0..nj {
-            let range = j * n..(j + 1) * n;
-            gather_joint(&knot_major_q, nj, j, &mut positions[range.clone()]);
-            gather_joint(&knot_major_a, nj, j, &mut accelerations[range]);
-        }
+        let (mut positions, mut accelerations) = (vec![0.0; n * nj], vec![0.0; n * nj]);
+        system.solve(nj, problem.knots(), intervals, &mut positions, &mut accelerations);
         if positions.iter().chain(&accelerations).any(|v| !v.is_finite()) {
             return Err(HstrajError::Overflow("the spline at these intervals leaves the range of f64".into()));
         }
@@ -52,13 +46,7 @@ impl Trajectory {
             t += h;
             knot_times.push(t);
         }
-        Ok(Trajectory {
-            n_joints: problem.n_joints(),
-            intervals: intervals.to_vec(),
-            knot_times,
-            positions,
-            accelerations,
-        })
+        Ok(Trajectory { n_joints: nj, intervals: intervals.to_vec(), knot_times, positions, accelerations })
     }
 
     pub fn n_joints(&self) -> usize {
@@ -68,22 +56,27 @@ impl Trajectory {
         self.knot_times.len()
     }
     pub fn duration(&self) -> f64 {
-        *self.knot_times.last().expect("a trajectory has at least four knots")
-    }
-    pub fn intervals(&self) -> &[f64] {
-        &self.intervals
+        self.knot_times[self.knot_times.len() - 1]
     }
     pub fn knot_times(&self) -> &[f64] {
         &self.knot_times
     }
-    /// Knot positions of joint j (including the extra knots 1 and n-2).
-    pub fn joint_knot_positions(&self, joint: usize) -> &[f64] {
-        let n = self.n_knots();
-        &self.positions[joint * n..(joint + 1) * n]
+    /// Knot positions, knot-major `(n_knots, N)` (the extra knots are rows 1 and n - 2).
+    pub fn knot_positions(&self) -> &[f64] {
+        &self.positions
     }
-    pub fn joint_knot_accelerations(&self, joint: usize) -> &[f64] {
-        let n = self.n_knots();
-        &self.accelerations[joint * n..(joint + 1) * n]
+    /// Knot accelerations, knot-major `(n_knots, N)`.
+    pub fn knot_accelerations(&self) -> &[f64] {
+        &self.accelerations
+    }
+
+    /// Knot positions of joint j (a copy: the storage is knot-major).
+    pub fn joint_knot_positions(&self, joint: usize) -> Vec<f64> {
+        self.positions.chunks_exact(self.n_joints).map(|row| row[joint]).collect()
+    }
+    /// Knot accelerations of joint j.
+    pub fn joint_knot_accelerations(&self, joint: usize) -> Vec<f64> {
+        self.accelerations.chunks_exact(self.n_joints).map(|row| row[joint]).collect()
     }
 
     /// The interval that holds time t (clamped to the motion), and the time into it.
@@ -93,21 +86,62 @@ impl Trajectory {
         (i, (t - self.knot_times[i]).clamp(0.0, self.intervals[i]))
     }
 
-    /// State of joint j at time t, exact. `t` must lie in `[0, duration]`.
-    pub fn state(&self, joint: usize, t: f64) -> Result<JointState> {
+    /// The state of every joint at time t, exact, into `out` (`n_joints` long). `t` must lie
+    /// in `[0, duration]`: a time outside usually means a unit or offset mistake, so it is
+    /// refused rather than clamped.
+    pub fn at_time(&self, t: f64, out: &mut [JointState]) -> Result<()> {
         if !(t >= 0.0 && t <= self.duration()) {
-            return Err(HstrajError::OutOfRange { quantity: "sample time", range: "[0, duration]", value: t });
+            return Err(HstrajError::OutOfRange {
+                quantity: "t",
+                index: Index::None,
+                range: "[0, duration]",
+                value: t,
+            });
         }
+        let nj = self.n_joints;
         let (i, tau) = self.locate(t);
-        let (q, a) = (self.joint_knot_positions(joint), self.joint_knot_accelerations(joint));
-        let (h, q0, q1, a0, a1) = (self.intervals[i], q[i], q[i + 1], a[i], a[i + 1]);
-        let (v0, _) = interval_end_velocities(h, q0, q1, a0, a1);
-        let jerk = (a1 - a0) / h;
-        Ok(JointState {
-            position: position_in_interval(h, q0, q1, a0, a1, tau),
-            velocity: v0 + a0 * tau + 0.5 * jerk * tau * tau,
-            acceleration: a0 + jerk * tau,
-            jerk,
-        })
+        let h = self.intervals[i];
+        let (q0s, q1s) = (&self.positions[i * nj..(i + 1) * nj], &self.positions[(i + 1) * nj..(i + 2) * nj]);
+        let (a0s, a1s) = (&self.accelerations[i * nj..(i + 1) * nj], &self.accelerations[(i + 1) * nj..(i + 2) * nj]);
+        for (j, state) in out.iter_mut().enumerate().take(nj) {
+            let (q0, q1, a0, a1) = (q0s[j], q1s[j], a0s[j], a1s[j]);
+            let (v0, _) = interval_end_velocities(h, q0, q1, a0, a1);
+            let jerk = (a1 - a0) / h;
+            *state = JointState {
+                position: position_in_interval(h, q0, q1, a0, a1, tau),
+                velocity: v0 + a0 * tau + 0.5 * jerk * tau * tau,
+                acceleration: a0 + jerk * tau,
+                jerk,
+            };
+        }
+        Ok(())
+    }
+
+    /// State of joint j at time t (see `at_time`).
+    pub fn state(&self, joint: usize, t: f64) -> Result<JointState> {
+        let mut states = vec![JointState::default(); self.n_joints];
+        self.at_time(t, &mut states)?;
+        Ok(states[joint])
+    }
+
+    /// Times every `dt` seconds from 0, with the end time always included (a last step
+    /// shorter than `dt` rather than a time past the end).
+    pub fn uniform_times(&self, dt: f64) -> Result<Vec<f64>> {
+        check_positive("dt", Index::None, dt)?;
+        let duration = self.duration();
+        let steps = (duration / dt + 1e-9).floor();
+        if steps >= 1e9 {
+            return Err(HstrajError::OutOfRange {
+                quantity: "dt",
+                index: Index::None,
+                range: "[duration / 1e9, inf) (at most a billion samples)",
+                value: dt,
+            });
+        }
+        let mut times: Vec<f64> = (0..=steps as usize).map(|k| (k as f64 * dt).min(duration)).collect();
+        if duration - times[times.len() - 1] > 1e-9 * duration.max(1.0) {
+            times.push(duration);
+        }
+        Ok(times)
     }
 }

@@ -4,7 +4,7 @@
 mod common;
 
 use common::{dense_spline, dense_state, sampled_peaks};
-use hstraj::{harmony_search, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
+use hstraj::{harmony_search, Constraints, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
 use proptest::prelude::*;
 
 fn problems() -> impl Strategy<Value = (Problem, Vec<f64>)> {
@@ -38,7 +38,7 @@ proptest! {
         let via_knots: Vec<usize> = std::iter::once(0).chain(2..n - 2).chain(std::iter::once(n - 1)).collect();
         for j in 0..problem.n_joints() {
             let q = problem.joint_waypoints(j);
-            let tol = 1e-9 * scale_of(tr.joint_knot_positions(j)).max(scale_of(tr.joint_knot_accelerations(j)));
+            let tol = 1e-9 * scale_of(&tr.joint_knot_positions(j)).max(scale_of(&tr.joint_knot_accelerations(j)));
             for (p, &k) in via_knots.iter().enumerate() {
                 let at = tr.state(j, tr.knot_times()[k]).unwrap().position;
                 prop_assert!((at - q[p]).abs() <= 1e-9 * scale_of(q), "joint {} point {}", j, p);
@@ -87,7 +87,7 @@ proptest! {
     #[test]
     fn every_search_result_is_feasible((problem, _h) in problems(), seed in 0u64..1000) {
         let config = HarmonyConfig { iterations: 1_000, seed, ..HarmonyConfig::default() };
-        let r = harmony_search(&problem, &config, &Control::default()).unwrap();
+        let r = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
         let mut evaluator = Evaluator::new(&problem);
         let (v, a, j) = evaluator.peaks(&problem, &r.intervals).limit_ratios(&problem);
         prop_assert!(v.max(a).max(j) <= 1.0 + 1e-12);

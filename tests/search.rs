@@ -3,14 +3,17 @@
 mod common;
 
 use hstraj::paper::{paper_problem, PAPER_HS_200K};
-use hstraj::{harmony_search, harmony_search_runs, Control, Evaluator, HarmonyConfig, HstrajError, Problem, Variant};
+use hstraj::{
+    harmony_search, harmony_search_runs, Constraints, Control, ErrorKind, Evaluator, HarmonyConfig, HstrajError, Index,
+    Problem, Termination, Variant,
+};
 
 #[test]
 fn paper_problem_is_solved_feasibly_below_the_papers_time() {
     let problem = paper_problem();
     for seed in 0..3 {
         let config = HarmonyConfig { seed, ..HarmonyConfig::default() };
-        let result = harmony_search(&problem, &config, &Control::default()).unwrap();
+        let result = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
         let total: f64 = result.intervals.iter().sum();
         assert!(total < PAPER_HS_200K, "seed {seed}: {total}");
         assert!((total - result.score.total_time).abs() < 1e-12);
@@ -26,7 +29,7 @@ fn every_variant_returns_a_feasible_improving_run() {
     let problem = paper_problem();
     for variant in [Variant::Classic, Variant::Improved, Variant::GlobalBest] {
         let config = HarmonyConfig { variant, iterations: 20_000, ..HarmonyConfig::default() };
-        let r = harmony_search(&problem, &config, &Control::default()).unwrap();
+        let r = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
         assert!(r.history.windows(2).all(|w| w[1].1 <= w[0].1), "{variant:?}: history got worse");
         assert!(r.score.total_time < 9.0, "{variant:?}: {}", r.score.total_time);
     }
@@ -40,7 +43,7 @@ fn the_result_is_the_best_member_whatever_the_memory_size() {
     for variant in [Variant::Classic, Variant::Improved, Variant::GlobalBest] {
         for hms in [1, 2, 5] {
             let config = HarmonyConfig { variant, hms, iterations: 50_000, ..HarmonyConfig::default() };
-            let r = harmony_search(&problem, &config, &Control::default()).unwrap();
+            let r = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
             let total: f64 = r.intervals.iter().sum();
             assert!(
                 (total - r.score.total_time).abs() <= 1e-12 * total,
@@ -59,22 +62,46 @@ fn the_result_is_the_best_member_whatever_the_memory_size() {
 fn runs_are_independent_of_each_other() {
     let problem = paper_problem();
     let config = HarmonyConfig { iterations: 5_000, seed: 11, ..HarmonyConfig::default() };
-    let runs = harmony_search_runs(&problem, &config, 3, &Control::default()).unwrap();
+    let runs = harmony_search_runs(&problem, &config, Constraints::TimeScaling, 3, &Control::default()).unwrap();
     for (r, run) in runs.iter().enumerate() {
-        let alone =
-            harmony_search(&problem, &HarmonyConfig { seed: 11 + r as u64, ..config.clone() }, &Control::default())
-                .unwrap();
+        let config = HarmonyConfig { seed: 11 + r as u64, ..config.clone() };
+        let alone = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
         assert_eq!(run, &alone, "run {r} differs from the same seed run alone");
     }
 }
 
 #[test]
-fn a_stop_request_interrupts() {
+fn a_stop_request_ends_the_run_with_its_best_point() {
     let problem = paper_problem();
     let control = Control::default();
     control.stop.store(true, std::sync::atomic::Ordering::Relaxed);
-    let err = harmony_search(&problem, &HarmonyConfig::default(), &control).unwrap_err();
-    assert_eq!(err, HstrajError::Interrupted);
+    let r = harmony_search(&problem, &HarmonyConfig::default(), Constraints::TimeScaling, &control).unwrap();
+    assert_eq!(r.termination, Termination::Interrupted);
+    // Stopped at the first poll, with a feasible best point of the initial memory.
+    assert_eq!(r.iterations, 1024);
+    let peaks = Evaluator::new(&problem).peaks(&problem, &r.intervals).clone();
+    assert!(peaks.feasible(&problem), "violation {}", peaks.max_violation(&problem));
+    assert!((r.intervals.iter().sum::<f64>() - r.score.total_time).abs() < 1e-12);
+}
+
+#[test]
+fn a_deadline_ends_the_run_as_a_time_limit() {
+    let problem = paper_problem();
+    let control = Control::with_deadline(Some(std::time::Instant::now()));
+    let config = HarmonyConfig { iterations: 1 << 40, ..HarmonyConfig::default() };
+    let r = harmony_search(&problem, &config, Constraints::TimeScaling, &control).unwrap();
+    assert_eq!(r.termination, Termination::TimeLimit);
+    assert_eq!(r.iterations, 1024);
+    let full = harmony_search(
+        &problem,
+        &HarmonyConfig { iterations: 3000, ..config },
+        Constraints::TimeScaling,
+        &Control::default(),
+    )
+    .unwrap();
+    assert_eq!(full.termination, Termination::Completed);
+    // nfev: the memory, the first best's score, then one per iteration and one per new best.
+    assert!(full.evaluations > 3000 + 10 && full.evaluations < 2 * 3000 + 11, "{}", full.evaluations);
 }
 
 #[test]
@@ -89,7 +116,8 @@ fn bad_settings_are_errors_naming_the_setting() {
         (HarmonyConfig { lower: 2.0, upper: 1.0, ..Default::default() }, "lower"),
     ];
     for (config, name) in cases {
-        let err = harmony_search(&problem, &config, &Control::default()).unwrap_err().to_string();
+        let err =
+            harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap_err().to_string();
         assert!(err.contains(name), "{err:?} should name {name}");
     }
 }
@@ -99,6 +127,21 @@ fn bad_problems_are_errors_naming_the_culprit() {
     let v = [1.0, 1.0];
     let ok = [0.0, 0.0, 1.0, 2.0];
     let err = |r: Result<Problem, HstrajError>| r.unwrap_err().to_string();
+    let error = |r: Result<Problem, HstrajError>| r.unwrap_err();
+    let e = error(Problem::new(&ok, 2, &[1.0, -3.0], &v, &v));
+    assert_eq!(
+        (e.kind(), e.quantity(), e.index(), e.value()),
+        (ErrorKind::InvalidArgument, Some("max_velocity"), Index::Joint(1), Some(-3.0))
+    );
+    let e = error(Problem::new(&[1.0, 1.0, 1.0, 1.0], 2, &v, &v, &v));
+    assert_eq!((e.kind(), e.quantity()), (ErrorKind::Infeasible, Some("waypoints")));
+    let e = error(Problem::new(&[0.0, 0.0, 1e300, -1e300], 2, &v, &v, &v));
+    assert_eq!(e.kind(), ErrorKind::NumericalRange);
+    let e = Problem::new(&ok, 2, &v, &v, &v).unwrap().with_position_limits(&[-1.0, -1.0], &[0.5, 3.0]).unwrap_err();
+    assert_eq!(
+        (e.kind(), e.index(), e.value()),
+        (ErrorKind::Infeasible, Index::PointJoint { point: 1, joint: 0 }, Some(1.0))
+    );
     assert!(err(Problem::new(&[0.0, f64::NAN, 1.0, 2.0], 2, &v, &v, &v)).contains("point 0, joint 1"));
     assert!(err(Problem::new(&ok, 2, &[1.0, -3.0], &v, &v)).contains("max_velocity[joint 1] must be positive, got -3"));
     assert!(err(Problem::new(&ok, 2, &v, &[1.0, 0.0], &v)).contains("max_acceleration[joint 1]"));

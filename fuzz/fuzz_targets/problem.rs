@@ -4,8 +4,8 @@
 //! an error, never a panic, and never a NaN in a result it calls valid.
 #![no_main]
 
-use hstraj::constraints::{constraint_count, ConstraintEvaluator};
-use hstraj::{harmony_search, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
+use hstraj::nlp::{constraint_count, NlpEvaluator};
+use hstraj::{harmony_search, Constraints, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
 use libfuzzer_sys::fuzz_target;
 
 struct Bytes<'a>(&'a [u8]);
@@ -61,19 +61,19 @@ fuzz_target!(|data: &[u8]| {
         assert!(trajectory.state(0, -1.0).is_err());
     }
     let mut out = vec![0.0; constraint_count(&problem)];
-    let mut constraints = ConstraintEvaluator::new(&problem);
+    let mut constraints = NlpEvaluator::new(&problem);
     constraints.values(&problem, &intervals, &mut out);
     let mut jacobian = vec![0.0; out.len() * intervals.len()];
     constraints.jacobian(&problem, &intervals, &mut jacobian);
     let mut gradient = vec![0.0; intervals.len()];
-    let _ = hstraj::evaluate::objective_and_gradient(&problem, &mut evaluator, &intervals, &mut gradient);
+    let _ = constraints.objective_and_gradient(&problem, &intervals, &mut gradient);
     let config = HarmonyConfig {
         iterations: 64,
         hms: 1 + (bytes.byte() % 8) as usize,
         seed: bytes.byte() as u64,
         ..HarmonyConfig::default()
     };
-    if let Ok(result) = harmony_search(&problem, &config, &Control::default()) {
+    if let Ok(result) = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()) {
         assert!(result.intervals.iter().all(|h| h.is_finite() && *h > 0.0), "bad intervals {:?}", result.intervals);
     }
 });

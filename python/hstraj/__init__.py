@@ -7,22 +7,37 @@ joint's velocity, acceleration and jerk limits. The numerical core is in Rust.
 """
 
 from ._compare import Comparison, MethodSummary, compare
-from ._core import __version__
+from ._core import FEASIBILITY_TOLERANCE, Evaluation, HarmonyConfig, Samples, Score, __version__
+from ._errors import (
+    ArgumentTypeError,
+    HstrajError,
+    InfeasibleProblemError,
+    InvalidArgumentError,
+    NumericalRangeError,
+)
 from ._paper import PAPER_RESULTS, paper_problem
-from ._problem import FEASIBILITY_TOLERANCE, Evaluation, Problem
-from ._solve import HS_DEFAULTS, Result, solve
-from ._trajectory import Samples, Trajectory
+from ._problem import Problem
+from ._result import Result, Status
+from ._solve import solve
+from ._trajectory import Trajectory
 
 __all__ = [
+    "ArgumentTypeError",
     "Comparison",
-    "FEASIBILITY_TOLERANCE",
-    "HS_DEFAULTS",
-    "PAPER_RESULTS",
     "Evaluation",
+    "FEASIBILITY_TOLERANCE",
+    "HarmonyConfig",
+    "HstrajError",
+    "InfeasibleProblemError",
+    "InvalidArgumentError",
     "MethodSummary",
+    "NumericalRangeError",
+    "PAPER_RESULTS",
     "Problem",
     "Result",
     "Samples",
+    "Score",
+    "Status",
     "Trajectory",
     "__version__",
     "compare",

@@ -9,7 +9,9 @@ import numpy as np
 
 from ._paper import PAPER_MAX_ACCELERATION, PAPER_MAX_JERK, PAPER_MAX_VELOCITY, PAPER_RESULTS, PAPER_WAYPOINTS
 from ._problem import Problem
-from ._solve import Result, solve
+from ._errors import invalid, wrong_type
+from ._result import Result
+from ._solve import solve
 from ._validate import as_int
 
 
@@ -93,8 +95,10 @@ def compare(problem: Problem, seeds: int = 20, *, verbose: bool = True) -> Compa
     (HS 200,000 then SLSQP) with seeds ``0 .. seeds - 1`` (SQP is deterministic: once), and
     summarise best, median and worst total time and wall time; `verbose` prints the table."""
     if not isinstance(problem, Problem):
-        raise TypeError(f"problem must be an hstraj.Problem, got {type(problem).__name__}")
-    count = as_int("seeds", seeds, 1)
+        raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
+    count = as_int("seeds", seeds)
+    if count < 1:
+        raise invalid(f"seeds must be at least 1, got {count}", "seeds", value=count)
     plans = [
         ("HS, 10,000 iterations", dict(method="hs", iterations=10_000), count),
         ("HS, 200,000 iterations", dict(method="hs", iterations=200_000), count),
@@ -103,7 +107,10 @@ def compare(problem: Problem, seeds: int = 20, *, verbose: bool = True) -> Compa
     ]
     summaries = []
     for name, settings, repeats in plans:
-        results: List[Result] = [solve(problem, seed=s, **settings) for s in range(repeats)]
+        seeded = settings["method"] != "sqp"  # SLSQP is deterministic and takes no seed
+        results: List[Result] = [
+            solve(problem, **settings, **({"seed": s} if seeded else {})) for s in range(repeats)
+        ]
         summaries.append(
             MethodSummary(
                 name,

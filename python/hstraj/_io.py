@@ -15,20 +15,19 @@ import sys
 from pathlib import Path
 from typing import Any, Dict, Tuple
 
+from ._errors import HstrajError
 from ._problem import Problem
+from ._solve import HS_SETTINGS
 
 PROBLEM_KEYS = {
     "waypoints", "max_velocity", "max_acceleration", "max_jerk",
     "min_position", "max_position", "time_weight", "jerk_weight",
 }
 REQUIRED_KEYS = ("waypoints", "max_velocity", "max_acceleration", "max_jerk")
-SOLVER_KEYS = {
-    "iterations", "seed", "method", "runs", "hms", "hmcr", "par", "bw", "variant",
-    "par_final", "bw_final", "constraints", "penalty_weight", "bounds",
-}
+SOLVER_KEYS = {"method", "time_limit", *HS_SETTINGS}
 
 
-class ProblemFileError(ValueError):
+class ProblemFileError(HstrajError):
     """A problem file that cannot be read; the message names the file and the key."""
 
 
@@ -50,7 +49,7 @@ def _load_mapping(path: Path) -> Dict[str, Any]:
             if not isinstance(data, dict):
                 raise ProblemFileError(f"{path}: the top level must be an object, got {type(data).__name__}")
             return data
-    except (ValueError, TypeError) as err:
+    except ValueError as err:  # json.JSONDecodeError and tomllib.TOMLDecodeError
         if isinstance(err, ProblemFileError):
             raise
         raise ProblemFileError(f"{path}: not valid {suffix[1:].upper()}: {err}") from None
@@ -87,13 +86,15 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
             time_weight=data.get("time_weight", 1.0),
             jerk_weight=data.get("jerk_weight", 0.0),
         )
-    except (ValueError, TypeError) as err:
-        raise ProblemFileError(f"{path}: {err}") from None
+    except HstrajError as err:
+        raise ProblemFileError(f"{path}: {err}", quantity=err.quantity, index=err.index, joint=err.joint, value=err.value) from None
     return problem, solver, units
 
 
 def problem_to_dict(problem: Problem) -> Dict[str, Any]:
-    return {k: (None if v is None else (v.tolist() if hasattr(v, "tolist") else v)) for k, v in problem._arguments().items()}
+    return {
+        k: (None if v is None else (v.tolist() if hasattr(v, "tolist") else v)) for k, v in problem._arguments().items()
+    }
 
 
 def problem_from_dict(data: Dict[str, Any]) -> Problem:

@@ -1,50 +1,37 @@
-"""A planned motion: knots, exact sampling, and (in later modules) export and plots."""
+"""A planned motion: knots, exact sampling, export and plots."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._validate import as_float_array, readonly
+from ._core import Samples
+from ._errors import invalid
+from ._validate import as_float, as_float_array
 
 if TYPE_CHECKING:
     from ._problem import Problem
 
-
-@dataclass(frozen=True, repr=False)
-class Samples:
-    """States at sample times; each array is (len(time), n_joints)."""
-
-    time: np.ndarray
-    position: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
-    #: Jerk is piecewise constant; at a knot the value of the interval that starts there.
-    jerk: np.ndarray
-
-    def __len__(self) -> int:
-        return int(self.time.shape[0])
-
-    def __repr__(self) -> str:
-        return f"Samples({len(self)} times, {self.position.shape[1]} joints)"
+__all__ = ["Samples", "Trajectory"]
 
 
 class Trajectory:
     """The clamped cubic spline of every joint for given interval times.
 
     Knots include the two extra knots (the second and the second-to-last), whose positions
-    are solved for so that velocity and acceleration are zero at both ends.
+    are solved for so that velocity and acceleration are zero at both ends. The spline is
+    solved once, in Rust; `sample` evaluates it exactly at any times.
     """
 
-    def __init__(self, problem: "Problem", intervals: np.ndarray) -> None:
+    def __init__(self, problem: "Problem", intervals) -> None:
         self._problem = problem
-        self._intervals = readonly(np.array(intervals, dtype=np.float64))
-        times, positions, accelerations = problem._core.knots(self._intervals)
-        self._knot_times = readonly(times)
-        self._knot_positions = readonly(positions)
-        self._knot_accelerations = readonly(accelerations)
+        self._intervals = as_float_array("intervals", intervals, 1)
+        self._intervals.setflags(write=False)
+        self._core = problem._core.trajectory(self._intervals)
+        self._knot_times = self._core.knot_times
+        self._knot_positions = self._core.knot_positions
+        self._knot_accelerations = self._core.knot_accelerations
 
     @property
     def problem(self) -> "Problem":
@@ -56,7 +43,7 @@ class Trajectory:
 
     @property
     def duration(self) -> float:
-        return float(self._knot_times[-1])
+        return self._core.duration
 
     @property
     def n_joints(self) -> int:
@@ -77,25 +64,25 @@ class Trajectory:
         """(m + 2, N) accelerations at the knots (zero in the first and last row)."""
         return self._knot_accelerations
 
+    @property
+    def knot_kinds(self) -> np.ndarray:
+        """(m + 2,) kind of each knot: ``"via"`` (a given via-point) or ``"extra"`` (the two
+        knots next to the ends, whose positions are solved for)."""
+        kinds = np.full(self._knot_times.shape[0], "via", dtype=object)
+        kinds[[1, -2]] = "extra"
+        return kinds
+
     def sample(self, t) -> Samples:
         """Exact position, velocity, acceleration and jerk at times `t` (scalar or 1-D).
 
-        Times must lie in ``[0, duration]``; others raise ValueError (they are not clamped,
-        since a time past the end usually means a unit or offset mistake).
+        Times must lie in ``[0, duration]``; others raise `InvalidArgumentError` (they are
+        not clamped, since a time past the end usually means a unit or offset mistake).
         """
-        times = as_float_array("t", np.atleast_1d(t), 1)
-        position, velocity, acceleration, jerk = self._problem._core.sample(self._intervals, times)
-        return Samples(readonly(times), position, velocity, acceleration, jerk)
+        return self._core.sample(as_float_array("t", np.atleast_1d(t), 1))
 
     def sample_uniform(self, dt: float) -> Samples:
         """Samples every `dt` seconds from 0, with the end time always included."""
-        if not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be positive and finite, got {dt}")
-        count = int(np.floor(self.duration / dt + 1e-9)) + 1
-        times = np.arange(count) * dt
-        if self.duration - times[-1] > 1e-9 * max(self.duration, 1.0):
-            times = np.append(times, self.duration)
-        return self.sample(np.minimum(times, self.duration))
+        return self._core.sample(self._core.uniform_times(as_float("dt", dt)))
 
     # -- export ------------------------------------------------------------------------
     def _joint_names(self, joint_names) -> list:
@@ -103,7 +90,11 @@ class Trajectory:
             return [f"joint_{j + 1}" for j in range(self.n_joints)]
         names = [str(n) for n in joint_names]
         if len(names) != self.n_joints:
-            raise ValueError(f"joint_names must have one name per joint ({self.n_joints}), got {len(names)}")
+            raise invalid(
+                f"joint_names must have one name per joint ({self.n_joints}), got {len(names)}",
+                "joint_names",
+                value=len(names),
+            )
         return names
 
     def to_csv(self, path, dt: float = 0.01, *, joint_names=None) -> int:

@@ -15,9 +15,12 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ._core import HarmonyConfig
+from ._errors import HstrajError
 from ._io import load_problem_file
 from ._paper import PAPER_RESULTS, paper_problem
-from ._solve import HS_DEFAULTS, METHODS, Result, solve
+from ._result import Result
+from ._solve import HS_SETTINGS, METHODS, solve
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -54,7 +57,7 @@ def demo(args: argparse.Namespace) -> int:
     print(f"{'method':<52} {'total time (s)':>14}")
     for name, value in PAPER_RESULTS.items():
         print(f"{'paper: ' + name:<52} {value:>14.4f}")
-    label = f"hstraj: HS {result.settings['variant']}, {result.iterations:,} iterations, seed {args.seed}"
+    label = f"hstraj: HS {result.settings['variant']}, {result.nit:,} iterations, seed {args.seed}"
     print(f"{label:<52} {result.total_time:>14.6f}")
     print(f"{'':<52} ({result.wall_time * 1e3:.1f} ms, feasible: {result.feasible})\n")
     return report(result, args)
@@ -86,17 +89,23 @@ def write_outputs(result: Result, args: argparse.Namespace) -> None:
 
 def solve_file(args: argparse.Namespace) -> int:
     problem, settings, units = load_problem_file(args.problem)
-    for key in ("iterations", "seed", "method", "runs"):
+    if args.method is not None and args.method != settings.get("method", "hs"):
+        settings["method"] = args.method
+        if args.method == "sqp":
+            # The file's Harmony Search settings were for its own method: drop them.
+            for key in (*HS_SETTINGS, "time_limit"):
+                settings.pop(key, None)
+    for key in ("iterations", "seed", "runs", "time_limit"):
         value = getattr(args, key)
         if value is not None:
             settings[key] = value
     if args.units is None:
         args.units = units
-    if not (args.dt > 0):
-        raise ValueError(f"--dt must be positive, got {args.dt}")
-    method = settings.get("method", "hs")
-    if method != "sqp":
-        settings["progress"] = wants_progress(int(settings.get("iterations", HS_DEFAULTS["iterations"])), int(settings.get("runs", 1)))
+    if settings.get("method", "hs") != "sqp":
+        defaults = HarmonyConfig()
+        settings["progress"] = wants_progress(
+            int(settings.get("iterations", defaults.iterations)), int(settings.get("runs", defaults.runs))
+        )
     result = solve(problem, **settings)
     print(f"{args.problem}: {problem.n_joints} joints, {problem.n_points} via-points, method {result.method}")
     print(f"total time: {result.total_time:.8f} s  (feasible: {result.feasible}, {result.wall_time * 1e3:.1f} ms)")
@@ -107,7 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hstraj", description="Minimum-time joint trajectories through via-points.")
     commands = parser.add_subparsers(dest="command", required=True)
     d = commands.add_parser("demo", help="solve the paper's benchmark and compare with its figures")
-    d.add_argument("--iterations", type=int, default=HS_DEFAULTS["iterations"], help="Harmony Search iterations")
+    d.add_argument("--iterations", type=int, default=HarmonyConfig().iterations, help="Harmony Search iterations")
     d.add_argument("--seed", type=int, default=0, help="random seed")
     d.add_argument("--plot", metavar="FILE", help="write the trajectory figure (PNG, PDF, SVG)")
     d.add_argument("--units", default="deg", help="unit of the joint positions, for labels (default: deg)")
@@ -125,6 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=int, help="random seed (default 0)")
     s.add_argument("--method", choices=METHODS, help="hs (default), sqp, or hybrid")
     s.add_argument("--runs", type=int, help="independent searches in parallel; the best is kept")
+    s.add_argument("--time-limit", dest="time_limit", type=float, metavar="SECONDS", help="stop the search there")
     s.add_argument("--output", metavar="FILE", help="write the result as JSON")
     s.add_argument("--csv", metavar="FILE", help="write samples of the trajectory as CSV")
     s.add_argument("--dt", type=float, default=0.01, help="sample step of --csv in seconds (default 0.01)")
@@ -140,8 +150,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except (ValueError, TypeError) as err:
+    except HstrajError as err:  # bad input, the problem file's included; anything else is a bug
         print(f"hstraj: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as err:  # an output file that cannot be written
+        print(f"hstraj: error: {err.filename or ''}: {err.strerror or err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("hstraj: interrupted", file=sys.stderr)

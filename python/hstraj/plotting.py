@@ -18,15 +18,9 @@ if TYPE_CHECKING:
 
 
 def _pyplot():
+    # matplotlib picks its backend itself (off-screen when there is no display, since 3.x);
+    # forcing one here would break plt.show() on macOS and Windows.
     try:
-        import matplotlib
-
-        if "matplotlib.pyplot" not in __import__("sys").modules:
-            # No display (CI, ssh): draw off-screen rather than fail.
-            import os
-
-            if not os.environ.get("DISPLAY") and not os.environ.get("MPLBACKEND"):
-                matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError as err:  # pragma: no cover - depends on the environment
         raise ImportError('plotting needs matplotlib: pip install "hstraj[plot]"') from err
@@ -48,8 +42,7 @@ def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, uni
         ("acceleration", f"{units}/s²", s.acceleration, knots.acceleration, problem.max_acceleration),
         ("jerk", f"{units}/s³", s.jerk, knots.jerk, problem.max_jerk),
     ]
-    extra = np.zeros(len(trajectory.knot_times), dtype=bool)
-    extra[[1, -2]] = True
+    extra = trajectory.knot_kinds == "extra"
     for j in range(n):
         for c, (name, unit, values, at_knots, limit) in enumerate(columns):
             ax = axes[j, c]

@@ -4,7 +4,7 @@
 mod common;
 
 use common::random_problem;
-use hstraj::constraints::{constraint_count, ConstraintEvaluator};
+use hstraj::nlp::{constraint_count, NlpEvaluator};
 use hstraj::paper::paper_problem;
 use hstraj::Evaluator;
 
@@ -27,7 +27,7 @@ fn cases() -> Vec<(hstraj::Problem, Vec<f64>)> {
 #[test]
 fn constraints_are_nonnegative_exactly_when_the_limits_hold() {
     for (problem, h) in cases() {
-        let mut constraints = ConstraintEvaluator::new(&problem);
+        let mut constraints = NlpEvaluator::new(&problem);
         let mut evaluator = Evaluator::new(&problem);
         let mut g = vec![0.0; constraint_count(&problem)];
         let scale = evaluator.score(&problem, &h).scale;
@@ -59,7 +59,7 @@ fn jacobian_agrees_with_forward_differences() {
     for (problem, h) in cases() {
         let count = constraint_count(&problem);
         let dim = h.len();
-        let mut constraints = ConstraintEvaluator::new(&problem);
+        let mut constraints = NlpEvaluator::new(&problem);
         let mut jacobian = vec![0.0; count * dim];
         constraints.jacobian(&problem, &h, &mut jacobian);
         let (mut base, mut moved) = (vec![0.0; count], vec![0.0; count]);
@@ -87,7 +87,7 @@ fn jacobian_agrees_with_forward_differences() {
 fn exact_jacobian_agrees_with_central_differences_closely() {
     for (problem, h) in cases() {
         let (count, dim) = (constraint_count(&problem), h.len());
-        let mut constraints = ConstraintEvaluator::new(&problem);
+        let mut constraints = NlpEvaluator::new(&problem);
         let mut jacobian = vec![0.0; count * dim];
         constraints.jacobian(&problem, &h, &mut jacobian);
         let (mut plus, mut minus) = (vec![0.0; count], vec![0.0; count]);
@@ -112,14 +112,16 @@ fn exact_jacobian_agrees_with_central_differences_closely() {
 
 #[test]
 fn objective_gradient_agrees_with_central_differences() {
-    use hstraj::evaluate::{objective_and_gradient, objective_at};
+    use hstraj::evaluate::objective_at;
     use hstraj::Objective;
     for (problem, h) in cases() {
         let problem = problem.with_objective(Objective { time_weight: 1.0, jerk_weight: 0.03 }).unwrap();
         let mut evaluator = Evaluator::new(&problem);
         let mut gradient = vec![0.0; h.len()];
-        let value = objective_and_gradient(&problem, &mut evaluator, &h, &mut gradient);
-        assert_eq!(value, objective_at(&problem, &evaluator.peaks(&problem, &h).clone(), &h));
+        let value = NlpEvaluator::new(&problem).objective_and_gradient(&problem, &h, &mut gradient);
+        // Two formulas for the jerk integral (the peak pass and the NLP's): equal to rounding.
+        let reference = objective_at(&problem, &evaluator.peaks(&problem, &h).clone(), &h);
+        assert!((value - reference).abs() <= 1e-13 * reference, "{value} vs {reference}");
         for k in 0..h.len() {
             let step = 1e-5 * h[k];
             let mut x = h.clone();

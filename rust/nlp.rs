@@ -1,4 +1,6 @@
-//! The per-interval constraint vector of the spec, for gradient-based solvers (SLSQP).
+//! The smooth model a gradient-based solver (SLSQP) sees: the objective, the per-interval
+//! constraint vector of the spec, and their exact derivatives (forward-mode dual numbers
+//! through the same generic spline code). One set of dual buffers serves both.
 //!
 //! Every entry is `1 - value / limit >= 0` (position: distance inside the limits over the
 //! joint's range), so all entries are on the same scale. One entry per sign for the knot
@@ -44,7 +46,7 @@ impl<T: Real> Buffers<T> {
         let n = problem.n_knots();
         let (zero, one, two) = (T::from(0.0), T::from(1.0), T::from(2.0));
         self.system.factor(h);
-        self.system.solve(problem, h, &mut self.all_positions, &mut self.all_accelerations);
+        self.system.solve(problem.n_joints(), problem.knots(), h, &mut self.all_positions, &mut self.all_accelerations);
         let mut e = 0;
         let mut push = |out: &mut [T], value: T| {
             out[e] = value;
@@ -92,11 +94,27 @@ impl<T: Real> Buffers<T> {
             }
         }
     }
+
+    /// `sum_j integral(jerk_j^2)` at `h` (jerk is piecewise constant, so the integral is exact).
+    fn jerk_squared_integral(&mut self, problem: &Problem, h: &[T]) -> T {
+        let nj = problem.n_joints();
+        self.system.factor(h);
+        self.system.solve_accelerations(nj, problem.knot_differences(), &mut self.all_accelerations);
+        let rows = self.all_accelerations.chunks_exact(nj);
+        let mut total = T::from(0.0);
+        for ((a0, a1), &hi) in rows.clone().zip(rows.skip(1)).zip(h) {
+            for (&x0, &x1) in a0.iter().zip(a1) {
+                total += (x1 - x0) * (x1 - x0) / hi;
+            }
+        }
+        total
+    }
 }
 
-/// Reusable buffers for the constraint vector of one problem and its Jacobian.
+/// Reusable buffers for the objective, the constraint vector of one problem and their
+/// derivatives.
 #[derive(Debug, Clone)]
-pub struct ConstraintEvaluator {
+pub struct NlpEvaluator {
     plain: Buffers<f64>,
     dual: Buffers<Dual>,
     dual_h: Vec<Dual>,
@@ -110,9 +128,9 @@ pub fn constraint_count(problem: &Problem) -> usize {
     per_joint * problem.n_joints()
 }
 
-impl ConstraintEvaluator {
-    pub fn new(problem: &Problem) -> ConstraintEvaluator {
-        ConstraintEvaluator {
+impl NlpEvaluator {
+    pub fn new(problem: &Problem) -> NlpEvaluator {
+        NlpEvaluator {
             plain: Buffers::new(problem),
             dual: Buffers::new(problem),
             dual_h: vec![Dual::from(0.0); problem.n_intervals()],
@@ -132,13 +150,37 @@ impl ConstraintEvaluator {
     pub fn jacobian(&mut self, problem: &Problem, h: &[f64], out: &mut [f64]) {
         let dim = h.len();
         for k in 0..dim {
-            for (i, (x, &value)) in self.dual_h.iter_mut().zip(h).enumerate() {
-                *x = if i == k { Dual::variable(value) } else { Dual::from(value) };
-            }
+            self.seed_direction(h, k);
             self.dual.values(problem, &self.dual_h, &mut self.dual_out);
             for (c, entry) in self.dual_out.iter().enumerate() {
                 out[c * dim + k] = entry.derivative;
             }
+        }
+    }
+
+    /// The objective `k_T N sum(h) + k_J sum_j integral(jerk_j^2)` at `h` and its exact
+    /// gradient into `gradient`. The time term is linear (gradient `k_T N`); the jerk term is
+    /// differentiated in forward mode, one dual pass per interval, only when it is weighted.
+    pub fn objective_and_gradient(&mut self, problem: &Problem, h: &[f64], gradient: &mut [f64]) -> f64 {
+        let o = problem.objective();
+        let time_slope = o.time_weight * problem.n_joints() as f64;
+        let time_term = time_slope * h.iter().sum::<f64>();
+        gradient.iter_mut().for_each(|g| *g = time_slope);
+        if o.is_minimum_time() {
+            return time_term;
+        }
+        let value = time_term + o.jerk_weight * self.plain.jerk_squared_integral(problem, h);
+        for (k, g) in gradient.iter_mut().enumerate() {
+            self.seed_direction(h, k);
+            *g += o.jerk_weight * self.dual.jerk_squared_integral(problem, &self.dual_h).derivative;
+        }
+        value
+    }
+
+    /// `h` as dual numbers that carry the derivative along interval k.
+    fn seed_direction(&mut self, h: &[f64], k: usize) {
+        for (i, (x, &value)) in self.dual_h.iter_mut().zip(h).enumerate() {
+            *x = if i == k { Dual::variable(value) } else { Dual::from(value) };
         }
     }
 }

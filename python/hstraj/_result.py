@@ -1,0 +1,311 @@
+"""`hstraj.Result`: the outcome of `hstraj.solve`, frozen, with scipy's `OptimizeResult`
+fields (`x`, `fun`, `success`, `status`, `message`, `nit`, `nfev`, `maxcv`) beside the
+trajectory-specific ones."""
+
+from __future__ import annotations
+
+import enum
+import json
+import os
+from dataclasses import dataclass, field
+from functools import cached_property
+from types import MappingProxyType
+from typing import Any, Mapping, Optional, Tuple
+
+import numpy as np
+
+from ._core import Evaluation
+from ._errors import invalid
+from ._problem import Problem
+from ._trajectory import Trajectory
+
+__all__ = ["Result", "Status"]
+
+
+class Status(str, enum.Enum):
+    """Why a solve ended. A `str`, so ``result.status == "completed"`` works."""
+
+    #: Harmony Search used its whole iteration budget.
+    COMPLETED = "completed"
+    #: Harmony Search stopped at its `time_limit`.
+    TIME_LIMIT = "time_limit"
+    #: Stopped by Ctrl-C (the result is the best point found until then).
+    INTERRUPTED = "interrupted"
+    #: SLSQP met its tolerance (``"sqp"``, and the polish of ``"hybrid"``).
+    CONVERGED = "converged"
+    #: SLSQP stopped without converging (iteration limit, failed line search).
+    STOPPED = "stopped"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+#: The statuses of a solve that ended as it was asked to.
+_SUCCESSFUL = (Status.COMPLETED, Status.TIME_LIMIT, Status.CONVERGED)
+
+_MESSAGES = {
+    Status.COMPLETED: "Harmony Search used its iteration budget",
+    Status.TIME_LIMIT: "Harmony Search reached its time limit",
+    Status.INTERRUPTED: "interrupted (Ctrl-C); the best point found so far",
+}
+
+
+def _readonly(values, dtype) -> np.ndarray:
+    array = np.array(values, dtype=dtype)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class Result:
+    """Outcome of `hstraj.solve`. Frozen: every attribute is read-only (arrays too).
+
+    Attributes
+    ----------
+    problem : Problem
+        The problem solved.
+    x : ndarray (m + 1,)
+        The solution: the interval times between consecutive knots (s). Also `intervals`.
+    method : str
+        ``"hs"``, ``"sqp"`` or ``"hybrid"``.
+    status : Status
+        Why the solve ended: completed, time_limit, interrupted (Harmony Search), converged,
+        stopped (SLSQP; for ``"hybrid"``, its polish).
+    message : str
+        A description of the cause of the termination.
+    nit : int
+        Iterations: of Harmony Search, of SLSQP, or (hybrid) of both together.
+    nfev : int
+        Candidate evaluations (Harmony Search) plus objective evaluations (SLSQP).
+    history, history_iterations : ndarray
+        The best total time along a Harmony Search run, and the iterations it was taken at
+        (empty for ``"sqp"``).
+    seed : int or None
+        The seed of the Harmony Search run (of the best run, when there were several).
+    wall_time : float
+        Seconds the solve took.
+    runs : tuple of Result
+        Every run when ``runs > 1`` (the result is the best of them), else empty.
+    settings : mapping
+        The settings used, as recorded for JSON (read-only).
+
+    Derived (computed once, on first access): `fun` (the objective at `x`), `maxcv` (the
+    largest constraint violation, 0 when feasible), `feasible`, `success` (`status` is a
+    normal end and `x` is feasible), `total_time`, `evaluation` (exact peaks) and
+    `trajectory`.
+    """
+
+    problem: Problem
+    x: np.ndarray
+    method: str
+    status: Status
+    message: str = ""
+    nit: int = 0
+    nfev: int = 0
+    history: np.ndarray = field(default_factory=lambda: _readonly([], np.float64))
+    history_iterations: np.ndarray = field(default_factory=lambda: _readonly([], np.int64))
+    seed: Optional[int] = None
+    wall_time: float = float("nan")
+    runs: Tuple["Result", ...] = ()
+    settings: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        put = object.__setattr__  # the dataclass is frozen; this is its constructor
+        put(self, "x", _readonly(self.x, np.float64))
+        put(self, "status", Status(self.status))
+        put(self, "nit", int(self.nit))
+        put(self, "nfev", int(self.nfev))
+        put(self, "history", _readonly(self.history, np.float64))
+        put(self, "history_iterations", _readonly(self.history_iterations, np.int64))
+        put(self, "wall_time", float(self.wall_time))
+        put(self, "runs", tuple(self.runs))
+        put(self, "settings", MappingProxyType(dict(self.settings)))
+        if not self.message:
+            put(self, "message", _MESSAGES.get(self.status, str(self.status)))
+
+    # -- derived -----------------------------------------------------------------------
+    @property
+    def intervals(self) -> np.ndarray:
+        """The interval times (the same array as `x`)."""
+        return self.x
+
+    @property
+    def iterations(self) -> int:
+        """The same as `nit`."""
+        return self.nit
+
+    @property
+    def total_time(self) -> float:
+        return float(np.sum(self.x))
+
+    @cached_property
+    def evaluation(self) -> Evaluation:
+        """Exact peaks of the result."""
+        return self.problem.evaluate(self.x)
+
+    @property
+    def fun(self) -> float:
+        """The objective at `x` (``N * total_time`` for minimum time)."""
+        return self.evaluation.objective
+
+    @property
+    def objective(self) -> float:
+        """The same as `fun`."""
+        return self.fun
+
+    @property
+    def maxcv(self) -> float:
+        """The largest constraint violation (peak / limit - 1, position overshoot / range),
+        0 when every limit holds."""
+        return max(0.0, self.evaluation.max_violation)
+
+    @property
+    def feasible(self) -> bool:
+        return self.evaluation.feasible
+
+    @property
+    def success(self) -> bool:
+        """The solve ended normally (completed, time limit, converged) at a feasible point."""
+        return self.status in _SUCCESSFUL and self.feasible
+
+    @cached_property
+    def trajectory(self) -> Trajectory:
+        return self.problem.trajectory(self.x)
+
+    def plot(self, path=None, *, units: str = "deg"):
+        """The trajectory figure (see `Trajectory.plot`)."""
+        return self.trajectory.plot(path, units=units)
+
+    def plot_convergence(self, path=None):
+        """Best total time against iteration."""
+        from .plotting import plot_convergence
+
+        return plot_convergence(self, path)
+
+    # -- JSON --------------------------------------------------------------------------
+    FORMAT = "hstraj.result"
+    VERSION = 2
+
+    def _json_state(self, with_problem: bool = True) -> dict:
+        state = {
+            "intervals": self.x.tolist(),
+            "method": self.method,
+            "status": self.status.value,
+            "message": self.message,
+            "nit": self.nit,
+            "nfev": self.nfev,
+            "history": self.history.tolist(),
+            "history_iterations": self.history_iterations.tolist(),
+            "seed": self.seed,
+            "wall_time": self.wall_time,
+            "settings": dict(self.settings),
+            "runs": [r._json_state(with_problem=False) for r in self.runs],
+        }
+        if with_problem:
+            from ._io import problem_to_dict
+
+            e = self.evaluation
+            state = {
+                "format": self.FORMAT,
+                "version": self.VERSION,
+                "problem": problem_to_dict(self.problem),
+                "summary": {
+                    "total_time": self.total_time,
+                    "feasible": self.feasible,
+                    "objective": self.fun,
+                    "knot_times": self.trajectory.knot_times.tolist(),
+                    "peak_velocity": e.peak_velocity.tolist(),
+                    "peak_acceleration": e.peak_acceleration.tolist(),
+                    "peak_jerk": e.peak_jerk.tolist(),
+                },
+                **state,
+            }
+        return state
+
+    def to_json(self, path=None, *, indent: int = 2) -> str:
+        """The result as JSON (problem, intervals, run record and a summary of the peaks);
+        written to `path` when given. `Result.from_json` reads it back."""
+        text = json.dumps(self._json_state(), indent=indent, allow_nan=True)
+        if path is not None:
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text + "\n")
+        return text
+
+    @classmethod
+    def from_json(cls, source) -> "Result":
+        """A `Result` from `to_json` output: a JSON string or a path to a file (format
+        versions 1 and 2)."""
+        from ._io import problem_from_dict
+
+        text = source
+        if isinstance(source, os.PathLike) or (isinstance(source, str) and not source.lstrip().startswith("{")):
+            with open(source, encoding="utf-8") as f:
+                text = f.read()
+        data = json.loads(text)
+        if not isinstance(data, dict) or data.get("format") != cls.FORMAT:
+            raise invalid(f"not an hstraj result (expected format {cls.FORMAT!r})", "source")
+        return cls._from_state(problem_from_dict(data["problem"]), data)
+
+    @classmethod
+    def _from_state(cls, problem: Problem, data: dict) -> "Result":
+        return cls(
+            problem,
+            data["intervals"],
+            method=data["method"],
+            # Version 1 had neither status nor message nor nfev; its runs had completed.
+            status=data.get("status", Status.COMPLETED),
+            message=data.get("message", ""),
+            nit=data.get("nit", data.get("iterations", 0)),
+            nfev=data.get("nfev", 0),
+            history=data["history"],
+            history_iterations=data["history_iterations"],
+            seed=data["seed"],
+            wall_time=data["wall_time"],
+            runs=tuple(cls._from_state(problem, r) for r in data["runs"]),
+            settings=data["settings"],
+        )
+
+    # -- Python protocol ---------------------------------------------------------------
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Result):
+            return NotImplemented
+        return (
+            self.problem == other.problem
+            and np.array_equal(self.x, other.x)
+            and (self.method, self.status, self.message, self.nit, self.nfev, self.seed)
+            == (other.method, other.status, other.message, other.nit, other.nfev, other.seed)
+            and np.array_equal(self.history, other.history)
+            and np.array_equal(self.history_iterations, other.history_iterations)
+            and dict(self.settings) == dict(other.settings)
+            and self.runs == other.runs
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __reduce__(self):
+        fields = dict(
+            method=self.method,
+            status=self.status.value,
+            message=self.message,
+            nit=self.nit,
+            nfev=self.nfev,
+            history=np.array(self.history),
+            history_iterations=np.array(self.history_iterations),
+            seed=self.seed,
+            wall_time=self.wall_time,
+            runs=self.runs,
+            settings=dict(self.settings),
+        )
+        return (_rebuild_result, (self.problem, np.array(self.x), fields))
+
+    def __repr__(self) -> str:
+        intervals = ", ".join(f"{h:.6g}" for h in self.x)
+        runs = f", runs={len(self.runs)}" if len(self.runs) > 1 else ""
+        return (
+            f"Result(method={self.method!r}, status={self.status.value!r}, total_time={self.total_time:.8g}, "
+            f"feasible={self.feasible}, nit={self.nit}{runs}, x=[{intervals}])"
+        )
+
+
+def _rebuild_result(problem: Problem, x: np.ndarray, fields: dict) -> Result:
+    return Result(problem, x, **fields)

@@ -1,0 +1,263 @@
+//! `CoreProblem`: a validated problem, owned by the Python `hstraj.Problem`. Converts arrays,
+//! calls the core, returns the core's types wrapped (see `results`).
+
+use std::sync::atomic::Ordering;
+use std::sync::mpsc;
+use std::time::Duration;
+
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use super::arrays::{matrix, slice, vector};
+use super::config::PyHarmonyConfig;
+use super::errors::{internal_error, to_py, wrong_type};
+use super::results::{PyEvaluation, PyScore, PySearchRun};
+use super::trajectory::PyTrajectory;
+use crate::error::HstrajError;
+use crate::evaluate::Evaluator;
+use crate::harmony::Control;
+use crate::nlp::{constraint_count, NlpEvaluator};
+use crate::problem::{Objective, Problem};
+use crate::search::{harmony_search_runs, SearchResult};
+use crate::trajectory::Trajectory;
+
+#[pyclass(module = "hstraj._core", name = "CoreProblem", frozen)]
+pub struct CoreProblem {
+    problem: Problem,
+}
+
+impl CoreProblem {
+    /// `array` as `n_points + 1` positive finite interval times, or the core's error.
+    fn intervals<'a>(&self, name: &str, array: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
+        let h = slice(name, array)?;
+        self.problem.check_intervals(h).map_err(to_py)?;
+        Ok(h)
+    }
+}
+
+/// How the search thread ended, seen from the waiting thread.
+type Outcome = (std::result::Result<crate::Result<Vec<SearchResult>>, String>, Option<PyErr>);
+
+#[pymethods]
+impl CoreProblem {
+    #[new]
+    #[pyo3(signature = (waypoints, max_velocity, max_acceleration, max_jerk, min_position=None, max_position=None, time_weight=1.0, jerk_weight=0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        waypoints: PyReadonlyArray2<'_, f64>,
+        max_velocity: PyReadonlyArray1<'_, f64>,
+        max_acceleration: PyReadonlyArray1<'_, f64>,
+        max_jerk: PyReadonlyArray1<'_, f64>,
+        min_position: Option<PyReadonlyArray1<'_, f64>>,
+        max_position: Option<PyReadonlyArray1<'_, f64>>,
+        time_weight: f64,
+        jerk_weight: f64,
+    ) -> PyResult<Self> {
+        let n_joints = waypoints.shape()[1];
+        let rows = waypoints
+            .as_slice()
+            .map_err(|_| wrong_type("waypoints", "waypoints must be a C-contiguous 2-D float64 array".into()))?;
+        let mut problem = Problem::new(
+            rows,
+            n_joints,
+            slice("max_velocity", &max_velocity)?,
+            slice("max_acceleration", &max_acceleration)?,
+            slice("max_jerk", &max_jerk)?,
+        )
+        .map_err(to_py)?;
+        match (&min_position, &max_position) {
+            (Some(lower), Some(upper)) => {
+                problem = problem
+                    .with_position_limits(slice("min_position", lower)?, slice("max_position", upper)?)
+                    .map_err(to_py)?;
+            }
+            (None, None) => {}
+            (Some(_), None) | (None, Some(_)) => {
+                let missing = if min_position.is_none() { "min_position" } else { "max_position" };
+                return Err(to_py(HstrajError::UnknownName {
+                    quantity: missing,
+                    choices: "an array (min_position and max_position are given together)",
+                    got: "None".into(),
+                }));
+            }
+        }
+        problem = problem.with_objective(Objective { time_weight, jerk_weight }).map_err(to_py)?;
+        Ok(CoreProblem { problem })
+    }
+
+    #[getter]
+    fn waypoints(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        let p = &self.problem;
+        let (m, nj) = (p.n_points(), p.n_joints());
+        let rows = (0..m * nj).map(|i| p.joint_waypoints(i % nj)[i / nj]).collect();
+        matrix(py, m, nj, rows)
+    }
+    #[getter]
+    fn max_velocity(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
+        vector(py, self.problem.max_velocity())
+    }
+    #[getter]
+    fn max_acceleration(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
+        vector(py, self.problem.max_acceleration())
+    }
+    #[getter]
+    fn max_jerk(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
+        vector(py, self.problem.max_jerk())
+    }
+    #[getter]
+    fn min_position(&self, py: Python<'_>) -> PyResult<Option<Py<PyArray1<f64>>>> {
+        self.problem.position_limits().map(|l| vector(py, &l.lower)).transpose()
+    }
+    #[getter]
+    fn max_position(&self, py: Python<'_>) -> PyResult<Option<Py<PyArray1<f64>>>> {
+        self.problem.position_limits().map(|l| vector(py, &l.upper)).transpose()
+    }
+    #[getter]
+    fn time_weight(&self) -> f64 {
+        self.problem.objective().time_weight
+    }
+    #[getter]
+    fn jerk_weight(&self) -> f64 {
+        self.problem.objective().jerk_weight
+    }
+    #[getter]
+    fn n_intervals(&self) -> usize {
+        self.problem.n_intervals()
+    }
+
+    /// Raises the core's error unless `intervals` are `n_points + 1` positive finite numbers.
+    fn check_intervals(&self, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        self.intervals("intervals", &intervals).map(|_| ())
+    }
+
+    /// Exact peaks, objective and feasibility at `intervals`.
+    fn evaluate(&self, py: Python<'_>, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<PyEvaluation> {
+        let h = self.intervals("intervals", &intervals)?;
+        let mut evaluator = Evaluator::new(&self.problem);
+        let peaks = evaluator.peaks_with_positions(&self.problem, h);
+        if !peaks.all_finite() {
+            return Err(to_py(HstrajError::Overflow("the peaks at these intervals leave the range of f64".into())));
+        }
+        PyEvaluation::new(py, &self.problem, peaks, h)
+    }
+
+    /// The shape scaled to its best feasible duration (for either objective).
+    fn score(&self, shape: PyReadonlyArray1<'_, f64>) -> PyResult<PyScore> {
+        let d = self.intervals("shape", &shape)?;
+        Ok(Evaluator::new(&self.problem).score(&self.problem, d).into())
+    }
+
+    /// The spline motion at `intervals`, solved once.
+    fn trajectory(&self, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<PyTrajectory> {
+        let trajectory = Trajectory::new(&self.problem, slice("intervals", &intervals)?).map_err(to_py)?;
+        Ok(PyTrajectory::new(trajectory))
+    }
+
+    /// The per-interval constraint vector (all entries >= 0 when feasible).
+    fn constraints(&self, py: Python<'_>, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray1<f64>>> {
+        let h = self.intervals("intervals", &intervals)?;
+        let mut out = vec![0.0; constraint_count(&self.problem)];
+        NlpEvaluator::new(&self.problem).values(&self.problem, h, &mut out);
+        vector(py, &out)
+    }
+
+    /// Jacobian of `constraints`, shape (len(constraints), m + 1).
+    fn constraint_jacobian(&self, py: Python<'_>, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray2<f64>>> {
+        let h = self.intervals("intervals", &intervals)?;
+        let rows = constraint_count(&self.problem);
+        let mut out = vec![0.0; rows * h.len()];
+        NlpEvaluator::new(&self.problem).jacobian(&self.problem, h, &mut out);
+        matrix(py, rows, h.len(), out)
+    }
+
+    /// The objective at `intervals` (not rescaled).
+    fn objective(&self, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
+        let h = self.intervals("intervals", &intervals)?;
+        let mut gradient = vec![0.0; h.len()];
+        Ok(NlpEvaluator::new(&self.problem).objective_and_gradient(&self.problem, h, &mut gradient))
+    }
+
+    /// Gradient of `objective` at `intervals`.
+    fn objective_gradient(&self, py: Python<'_>, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray1<f64>>> {
+        let h = self.intervals("intervals", &intervals)?;
+        let mut gradient = vec![0.0; h.len()];
+        NlpEvaluator::new(&self.problem).objective_and_gradient(&self.problem, h, &mut gradient);
+        vector(py, &gradient)
+    }
+
+    /// Harmony Search runs with the GIL released, one `SearchRun` each, in run order.
+    /// `progress`, if given, is called with the total iterations done so far, from this
+    /// thread. On Ctrl-C the runs stop and return their best points with status
+    /// "interrupted" (the caller raises `KeyboardInterrupt`); any other exception raised by
+    /// a signal handler or by `progress` stops them and propagates.
+    #[pyo3(signature = (config, *, time_limit=None, progress=None))]
+    fn harmony_search(
+        &self,
+        py: Python<'_>,
+        config: &PyHarmonyConfig,
+        time_limit: Option<f64>,
+        progress: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<PySearchRun>> {
+        let control = Control::with_time_limit(time_limit).map_err(to_py)?;
+        let problem = &self.problem;
+        let progress: Option<Py<PyAny>> = progress.map(Bound::unbind);
+        let (harmony, constraints, runs) = (&config.core, config.constraints, config.runs);
+        // The search runs on a scoped thread without the GIL; this thread waits for it,
+        // waking every 20 ms to check for Ctrl-C (signals reach the main thread only) and
+        // to feed the progress callback.
+        let outcome: Outcome = py.detach(|| {
+            std::thread::scope(|scope| {
+                let (sender, receiver) = mpsc::channel();
+                let control = &control;
+                scope.spawn(move || {
+                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        harmony_search_runs(problem, harmony, constraints, runs, control)
+                    }));
+                    let _ = sender.send(result.map_err(|panic| panic_message(panic.as_ref())));
+                });
+                let mut python_error: Option<PyErr> = None;
+                loop {
+                    match receiver.recv_timeout(Duration::from_millis(20)) {
+                        Ok(result) => return (result, python_error),
+                        Err(mpsc::RecvTimeoutError::Disconnected) => {
+                            return (Err("the search thread ended without a result".into()), python_error)
+                        }
+                        Err(mpsc::RecvTimeoutError::Timeout) if python_error.is_none() => Python::attach(|py| {
+                            let checked = py.check_signals().and_then(|_| match &progress {
+                                Some(callback) => {
+                                    callback.bind(py).call1((control.iterations_done.load(Ordering::Relaxed),)).map(|_| ())
+                                }
+                                None => Ok(()),
+                            });
+                            if let Err(err) = checked {
+                                control.stop.store(true, Ordering::Relaxed);
+                                python_error = Some(err);
+                            }
+                        }),
+                        Err(mpsc::RecvTimeoutError::Timeout) => {}
+                    }
+                }
+            })
+        });
+        let results = match outcome {
+            (Err(panic), _) => return Err(internal_error(&panic)),
+            (Ok(result), Some(err)) => {
+                // Ctrl-C: the runs are the partial result; anything else propagates.
+                if !err.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) {
+                    return Err(err);
+                }
+                result.map_err(to_py)?
+            }
+            (Ok(result), None) => result.map_err(to_py)?,
+        };
+        results.into_iter().map(|run| PySearchRun::new(py, run)).collect()
+    }
+}
+
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".into())
+}
