@@ -140,12 +140,15 @@ def main():
     reference = hstraj.solve(problem, method="sqp")
     check = numpy_total_time(reference.intervals, *data)
     assert abs(check / reference.total_time - 1) < 1e-12, (check, reference.total_time)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
+    machine = platform.processor() or platform.machine()
+    print(f"machine: {machine}, {os.cpu_count()} cores, Python {platform.python_version()}")
     print(f"numpy objective agrees with hstraj at the optimum: {check:.10f} vs {reference.total_time:.10f}\n")
 
     rows = []
     for iterations in (10_000, 200_000):
-        wall, results = median_time(lambda: hstraj.solve(problem, iterations=iterations, seed=0), args.repeats)
+        wall, results = median_time(
+            lambda iterations=iterations: hstraj.solve(problem, iterations=iterations, seed=0), args.repeats
+        )
         rows.append((f"hstraj HS ({iterations:,} it.)", wall, results[0].total_time, results[0].feasible))
         if iterations == 200_000 and args.skip_slow:
             continue

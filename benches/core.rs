@@ -4,18 +4,14 @@
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use hstraj::paper::paper_problem;
 use hstraj::{harmony_search, Constraints, Control, Evaluator, HarmonyConfig, Problem};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
 use std::hint::black_box;
 
-/// A reproducible problem of any size: smooth random-walk via-points, paper-like limits.
+/// A reproducible problem of any size: uniform random via-points in [-90, 90), paper-like limits.
 fn sized_problem(n_joints: usize, n_points: usize) -> Problem {
-    let mut state = 0x9e3779b97f4a7c15u64;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let rows: Vec<f64> = (0..n_points * n_joints).map(|_| 180.0 * (next() - 0.5)).collect();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(0x9e37_79b9_7f4a_7c15);
+    let rows: Vec<f64> = (0..n_points * n_joints).map(|_| rng.random_range(-90.0..90.0)).collect();
     let limits = |base: f64| (0..n_joints).map(|j| base + 10.0 * j as f64).collect::<Vec<_>>();
     Problem::new(&rows, n_joints, &limits(100.0), &limits(60.0), &limits(70.0)).unwrap()
 }

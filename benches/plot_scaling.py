@@ -33,10 +33,14 @@ def main():
     print("| joints \\ via-points | " + " | ".join(map(str, points)) + " |")
     print("|---|" + "---|" * len(points))
     for j in joints:
-        print(f"| {j} | " + " | ".join(f"{costs[(j, p)] / 1e3:.2f} us" if (j, p) in costs else "" for p in points) + " |")
+        print(
+            f"| {j} | " + " | ".join(f"{costs[(j, p)] / 1e3:.2f} us" if (j, p) in costs else "" for p in points) + " |"
+        )
     if (7, 4) in costs and (7, 256) in costs:
         ratio = costs[(7, 256)] / costs[(7, 4)]
-        print(f"\n7 joints: cost(256 via-points) / cost(4) = {ratio:.1f}; linear bound 1.5 x 257/5 = {1.5 * 257 / 5:.1f}")
+        print(
+            f"\n7 joints: cost(256 via-points) / cost(4) = {ratio:.1f}; linear bound 1.5 x 257/5 = {1.5 * 257 / 5:.1f}"
+        )
 
     import matplotlib
 

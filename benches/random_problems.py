@@ -29,7 +29,10 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=20)
     args = parser.parse_args()
-    print("| joints | via-points | best (s) | HS 200k: hits / %d (1e-5) | HS 200k: worst gap | HS 10k: median gap | SQP gap | hybrid: worst gap |" % args.seeds)
+    print(
+        f"| joints | via-points | best (s) | HS 200k: hits / {args.seeds} (1e-5) | HS 200k: worst gap "
+        "| HS 10k: median gap | SQP gap | hybrid: worst gap |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for case, (joints, points) in enumerate([(j, m) for j in (1, 3, 6, 8) for m in (2, 3, 5, 8)]):
         problem = random_problem(1000 + case, joints, points)
@@ -37,10 +40,13 @@ def main():
         short = hstraj.solve(problem, iterations=10_000, runs=args.seeds)
         sqp = hstraj.solve(problem, method="sqp")
         hybrid = [hstraj.solve(problem, method="hybrid", seed=s) for s in range(5)]
-        everything = long.runs + short.runs + [sqp] + hybrid
+        everything = [*long.runs, *short.runs, sqp, *hybrid]
         assert all(r.feasible for r in everything), f"infeasible result on case {case}"
         best = min(r.total_time for r in everything)
-        gap = lambda r: r.total_time / best - 1  # noqa: E731
+
+        def gap(r, best=best):
+            return r.total_time / best - 1
+
         hits = sum(gap(r) <= 1e-5 for r in long.runs)
         print(
             f"| {joints} | {points} | {best:.8f} | {hits} | {max(map(gap, long.runs)):.1e} | "

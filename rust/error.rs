@@ -62,20 +62,26 @@ pub enum HstrajError {
     /// A value that must be strictly positive is zero or negative.
     #[error("{quantity}{index} must be positive, got {value}")]
     NotPositive { quantity: &'static str, index: Index, value: f64 },
-    /// An array has the wrong length.
-    #[error("{quantity} must have length {expected}, got {got}")]
-    WrongLength { quantity: &'static str, expected: usize, got: usize },
-    /// Too few via-points, joints, and the like.
-    #[error("{quantity} must be at least {minimum}, got {got}")]
-    TooFew { quantity: &'static str, minimum: usize, got: usize },
+    /// An array has the wrong length (`hint` says what the length is, e.g. one per joint).
+    #[error("{quantity} must have length {expected}{hint}, got {got}")]
+    WrongLength { quantity: &'static str, expected: usize, hint: &'static str, got: usize },
+    /// Too few via-points or joints: `what` are the rows or columns counted.
+    #[error("{quantity} must have at least {minimum} {what}, got {got}")]
+    TooFew { quantity: &'static str, what: &'static str, minimum: usize, got: usize },
     /// A parameter outside its allowed range.
     #[error("{quantity}{index} must be in {range}, got {value}")]
     OutOfRange { quantity: &'static str, index: Index, range: &'static str, value: f64 },
+    /// An integer setting outside its allowed range (kept exact: seeds reach 2^64).
+    #[error("{quantity} must be in {range}, got {value}")]
+    IntegerOutOfRange { quantity: &'static str, range: &'static str, value: i128 },
+    /// A sample time outside the motion.
+    #[error("t{index} = {value} is outside the trajectory's time range [0, {duration}]")]
+    OutsideTimeRange { index: Index, value: f64, duration: f64 },
     /// A lower bound that is not below its upper bound.
     #[error("{quantity}{index} = {value} must be below {upper_quantity}{index} = {upper}")]
     NotBelow { quantity: &'static str, index: Index, value: f64, upper_quantity: &'static str, upper: f64 },
     /// A name that is not one of the choices.
-    #[error("{quantity} must be one of {choices}, got {got:?}")]
+    #[error("{quantity} must be one of {choices}, got '{got}'")]
     UnknownName { quantity: &'static str, choices: &'static str, got: String },
     /// A problem that has no solution as posed.
     #[error("{reason}")]
@@ -102,9 +108,11 @@ impl HstrajError {
             | HstrajError::WrongLength { quantity, .. }
             | HstrajError::TooFew { quantity, .. }
             | HstrajError::OutOfRange { quantity, .. }
+            | HstrajError::IntegerOutOfRange { quantity, .. }
             | HstrajError::NotBelow { quantity, .. }
             | HstrajError::UnknownName { quantity, .. }
             | HstrajError::Infeasible { quantity, .. } => Some(quantity),
+            HstrajError::OutsideTimeRange { .. } => Some("t"),
             HstrajError::Overflow(_) => None,
         }
     }
@@ -115,6 +123,7 @@ impl HstrajError {
             | HstrajError::NotPositive { index, .. }
             | HstrajError::OutOfRange { index, .. }
             | HstrajError::NotBelow { index, .. }
+            | HstrajError::OutsideTimeRange { index, .. }
             | HstrajError::Infeasible { index, .. } => *index,
             _ => Index::None,
         }
@@ -126,7 +135,9 @@ impl HstrajError {
             HstrajError::NotFinite { value, .. }
             | HstrajError::NotPositive { value, .. }
             | HstrajError::OutOfRange { value, .. }
-            | HstrajError::NotBelow { value, .. } => Some(*value),
+            | HstrajError::NotBelow { value, .. }
+            | HstrajError::OutsideTimeRange { value, .. } => Some(*value),
+            HstrajError::IntegerOutOfRange { value, .. } => Some(*value as f64),
             HstrajError::WrongLength { got, .. } | HstrajError::TooFew { got, .. } => Some(*got as f64),
             HstrajError::Infeasible { value, .. } => *value,
             HstrajError::UnknownName { .. } | HstrajError::Overflow(_) => None,

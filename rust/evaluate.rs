@@ -95,7 +95,7 @@ fn overshoot(limits: &PositionLimits, j: usize, (low, high): (f64, f64)) -> f64 
 
 /// Largest peak-to-limit ratio over joints of velocity (0 when `with_velocity` is false,
 /// before the velocity peaks are computed), acceleration and jerk. One pass over the joints
-/// (three passes measured 5% more instructions a candidate).
+/// (three passes cost more instructions a candidate: BENCHMARKS.md).
 #[inline(always)]
 fn max_ratios(problem: &Problem, peaks: &PeakBuffers, with_velocity: bool) -> [f64; 3] {
     let mut worst = [0.0f64; 3];
@@ -282,7 +282,7 @@ impl Evaluator {
     }
 
     /// A key that orders shapes as `score` does, for the search's inner loop. For minimum
-    /// time it is `cubed_time`, which spares the `cbrt` (a software routine: measured 13% of
+    /// time it is `cubed_time`, which spares the `cbrt` (a software routine, a large share of
     /// a candidate's time).
     #[inline]
     pub fn rank(&mut self, problem: &Problem, shape: &[f64]) -> Rank {

@@ -27,8 +27,8 @@ pub fn interval_end_velocities<T: Real>(h: T, q0: T, q1: T, a0: T, a1: T) -> (T,
 use crate::real::{self, Real};
 
 /// `max` without NaN handling, so that it compiles to one `maxsd`: `f64::max` carries NaN
-/// checks that lengthen the dependency chain of the running peaks (measured: 440 -> 350 ns
-/// a candidate with the branch-free extremum). NaN is still caught: it reaches
+/// checks that lengthen the dependency chain of the running peaks (BENCHMARKS.md has the
+/// measurement). NaN is still caught: it reaches
 /// `jerk_squared_integral`, which the callers check.
 #[inline(always)]
 fn fast_max(a: f64, b: f64) -> f64 {
@@ -79,7 +79,7 @@ impl PeakBuffers {
     pub fn compute_acceleration_and_jerk(&mut self, h: &[f64], inv_h: &[f64], accelerations: &[f64]) {
         let nj = self.velocity.len();
         // Slices cut to exactly nj, rows as exact chunks, columns zipped: the loops carry no
-        // bounds checks (measured: they doubled the instruction count).
+        // bounds checks (which doubled the instruction count: BENCHMARKS.md).
         let (acceleration, jerk_peak, jerk_sq) =
             (&mut self.acceleration[..nj], &mut self.jerk[..nj], &mut self.jerk_squared_integral[..nj]);
         acceleration.fill(0.0);

@@ -66,24 +66,35 @@ impl Problem {
         max_jerk: &[f64],
     ) -> Result<Problem> {
         if n_joints == 0 {
-            return Err(HstrajError::TooFew { quantity: "number of joints", minimum: 1, got: 0 });
+            return Err(HstrajError::TooFew { quantity: "waypoints", what: "joints (columns)", minimum: 1, got: 0 });
         }
         if waypoints_rows.len() % n_joints != 0 {
             return Err(HstrajError::WrongLength {
-                quantity: "waypoints (a multiple of the number of joints)",
+                quantity: "waypoints",
                 expected: (waypoints_rows.len() / n_joints + 1) * n_joints,
+                hint: " (a multiple of the number of joints)",
                 got: waypoints_rows.len(),
             });
         }
         let n_points = waypoints_rows.len() / n_joints;
         if n_points < 2 {
-            return Err(HstrajError::TooFew { quantity: "number of via-points", minimum: 2, got: n_points });
+            return Err(HstrajError::TooFew {
+                quantity: "waypoints",
+                what: "via-points (rows)",
+                minimum: 2,
+                got: n_points,
+            });
         }
         for (quantity, limits) in
             [("max_velocity", max_velocity), ("max_acceleration", max_acceleration), ("max_jerk", max_jerk)]
         {
             if limits.len() != n_joints {
-                return Err(HstrajError::WrongLength { quantity, expected: n_joints, got: limits.len() });
+                return Err(HstrajError::WrongLength {
+                    quantity,
+                    expected: n_joints,
+                    hint: " (one per joint)",
+                    got: limits.len(),
+                });
             }
             for (j, &v) in limits.iter().enumerate() {
                 check_positive(quantity, Index::Joint(j), v)?;
@@ -133,7 +144,12 @@ impl Problem {
     pub fn with_position_limits(mut self, lower: &[f64], upper: &[f64]) -> Result<Problem> {
         for (quantity, limits) in [("min_position", lower), ("max_position", upper)] {
             if limits.len() != self.n_joints {
-                return Err(HstrajError::WrongLength { quantity, expected: self.n_joints, got: limits.len() });
+                return Err(HstrajError::WrongLength {
+                    quantity,
+                    expected: self.n_joints,
+                    hint: " (one per joint)",
+                    got: limits.len(),
+                });
             }
             for (j, &v) in limits.iter().enumerate() {
                 check_finite(quantity, Index::Joint(j), v)?;
@@ -228,15 +244,21 @@ impl Problem {
 
     /// Checks that the intervals are `n_intervals` positive finite numbers.
     pub fn check_intervals(&self, intervals: &[f64]) -> Result<()> {
+        self.check_intervals_named("intervals", intervals)
+    }
+
+    /// `check_intervals` for an input of another name (a shape, a start point).
+    pub fn check_intervals_named(&self, quantity: &'static str, intervals: &[f64]) -> Result<()> {
         if intervals.len() != self.n_intervals() {
             return Err(HstrajError::WrongLength {
-                quantity: "intervals (number of via-points + 1)",
+                quantity,
                 expected: self.n_intervals(),
+                hint: " (number of via-points + 1)",
                 got: intervals.len(),
             });
         }
         for (i, &h) in intervals.iter().enumerate() {
-            check_positive("intervals", Index::Entry(i), h)?;
+            check_positive(quantity, Index::Entry(i), h)?;
         }
         Ok(())
     }

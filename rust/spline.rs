@@ -133,7 +133,7 @@ impl<T: Real> SplineSystem<T> {
     /// the factorised matrix, so each elimination step runs across all joints in one inner
     /// loop: the joints' recurrences are independent, and running them side by side lets the
     /// CPU overlap (and vectorise) what would otherwise be one serial chain per joint
-    /// (measured with the other changes of that commit: 350 -> 265 ns a candidate).
+    /// (BENCHMARKS.md, profile-driven history).
     /// `factor` must have been called with the same `h`; `constants` and `differences` are
     /// those of `knot_constants`.
     pub fn solve(

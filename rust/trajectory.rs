@@ -91,12 +91,7 @@ impl Trajectory {
     /// refused rather than clamped.
     pub fn at_time(&self, t: f64, out: &mut [JointState]) -> Result<()> {
         if !(t >= 0.0 && t <= self.duration()) {
-            return Err(HstrajError::OutOfRange {
-                quantity: "t",
-                index: Index::None,
-                range: "[0, duration]",
-                value: t,
-            });
+            return Err(HstrajError::OutsideTimeRange { index: Index::None, value: t, duration: self.duration() });
         }
         let nj = self.n_joints;
         let (i, tau) = self.locate(t);

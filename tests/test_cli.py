@@ -57,12 +57,36 @@ BAD_FILES = [
     ("missing.toml", None, "cannot read"),
     ("broken.toml", "waypoints = [[1, 2", "not valid TOML"),
     ("broken.json", "{", "not valid JSON"),
-    ("nokey.toml", "waypoints = [[0.0], [1.0]]\nmax_velocity = [1.0]\nmax_acceleration = [1.0]\n", "missing key 'max_jerk'"),
-    ("typo.json", json.dumps({"waypoints": [[0], [1]], "max_velocity": 1, "max_acceleration": 1, "max_jerk": 1, "max_jrk": 2}), "unknown key 'max_jrk'"),
-    ("negative.json", json.dumps({"waypoints": [[0, 0], [1, 1]], "max_velocity": [1, -2], "max_acceleration": 1, "max_jerk": 1}), "max_velocity[joint 1] must be positive, got -2"),
-    ("shape.json", json.dumps({"waypoints": [0, 1, 2], "max_velocity": 1, "max_acceleration": 1, "max_jerk": 1}), "waypoints must be 2-D"),
-    ("solver.toml", "waypoints = [[0.0], [1.0]]\nmax_velocity = 1\nmax_acceleration = 1\nmax_jerk = 1\n[solver]\niteration = 5\n", "unknown key 'solver.iteration'"),
-    ("hmcr.toml", "waypoints = [[0.0], [1.0]]\nmax_velocity = 1\nmax_acceleration = 1\nmax_jerk = 1\n[solver]\nhmcr = 2.0\n", "hmcr must be in [0, 1], got 2.0"),
+    (
+        "nokey.toml",
+        "waypoints = [[0.0], [1.0]]\nmax_velocity = [1.0]\nmax_acceleration = [1.0]\n",
+        "missing key 'max_jerk'",
+    ),
+    (
+        "typo.json",
+        json.dumps({"waypoints": [[0], [1]], "max_velocity": 1, "max_acceleration": 1, "max_jerk": 1, "max_jrk": 2}),
+        "unknown key 'max_jrk'",
+    ),
+    (
+        "negative.json",
+        json.dumps({"waypoints": [[0, 0], [1, 1]], "max_velocity": [1, -2], "max_acceleration": 1, "max_jerk": 1}),
+        "max_velocity[joint 1] must be positive, got -2",
+    ),
+    (
+        "shape.json",
+        json.dumps({"waypoints": [0, 1, 2], "max_velocity": 1, "max_acceleration": 1, "max_jerk": 1}),
+        "waypoints must be 2-D",
+    ),
+    (
+        "solver.toml",
+        "waypoints = [[0.0], [1.0]]\nmax_velocity = 1\nmax_acceleration = 1\nmax_jerk = 1\n[solver]\niteration = 5\n",
+        "unknown key 'solver.iteration'",
+    ),
+    (
+        "hmcr.toml",
+        "waypoints = [[0.0], [1.0]]\nmax_velocity = 1\nmax_acceleration = 1\nmax_jerk = 1\n[solver]\nhmcr = 2.0\n",
+        "hmcr must be in [0, 1], got 2",
+    ),
     ("format.yaml", "waypoints: []", "unknown format '.yaml'"),
 ]
 
@@ -85,7 +109,9 @@ def test_infeasible_result_exits_1(tmp_path):
         json.dumps(
             {
                 "waypoints": [[0, 0], [50, 20], [10, 40]],
-                "max_velocity": 50, "max_acceleration": 50, "max_jerk": 50,
+                "max_velocity": 50,
+                "max_acceleration": 50,
+                "max_jerk": 50,
                 "solver": {"constraints": "penalty", "penalty_weight": 0.01, "iterations": 2000},
             }
         )

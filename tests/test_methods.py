@@ -96,7 +96,9 @@ def test_time_jerk_objective(paper):
 
 def test_position_limits_are_kept_by_every_method(paper):
     lo, hi = paper.waypoints.min(axis=0) - 2.0, paper.waypoints.max(axis=0) + 2.0
-    p = hstraj.Problem(paper.waypoints, paper.max_velocity, paper.max_acceleration, paper.max_jerk, min_position=lo, max_position=hi)
+    p = hstraj.Problem(
+        paper.waypoints, paper.max_velocity, paper.max_acceleration, paper.max_jerk, min_position=lo, max_position=hi
+    )
     # The unconstrained optimum overshoots these limits.
     free = p.evaluate(hstraj.solve(paper, method="sqp").intervals)
     assert not free.feasible

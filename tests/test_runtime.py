@@ -19,8 +19,9 @@ LONG_SOLVE = textwrap.dedent(
     print("started", flush=True)
     try:
         hstraj.solve(hstraj.paper_problem(), iterations=10**11, runs={runs})
-    except KeyboardInterrupt:
-        print("interrupted", flush=True)
+    except KeyboardInterrupt as err:
+        r = err.result
+        print("interrupted", r.status, r.feasible, r.total_time, r.nit < 10**11, flush=True)
         raise
     """
 )
@@ -39,7 +40,10 @@ def test_ctrl_c_stops_a_long_solve(runs):
     except subprocess.TimeoutExpired:
         child.kill()
         pytest.fail("the solve did not stop on SIGINT")
-    assert "interrupted" in out
+    # The exception carries the best point found: feasible, and better than the paper's.
+    words = out.split()
+    assert words[:3] == ["interrupted", "interrupted", "True"], out
+    assert float(words[3]) < 8.6 and words[4] == "True", out
     assert "KeyboardInterrupt" in err
     assert "PanicException" not in err
 
@@ -54,7 +58,9 @@ def test_concurrent_solves_equal_sequential_ones(paper):
 
 
 def test_same_seed_is_bit_identical_across_processes(paper):
-    code = "import hstraj; print(hstraj.solve(hstraj.paper_problem(), iterations=20000, seed=5).intervals.tobytes().hex())"
+    code = (
+        "import hstraj; print(hstraj.solve(hstraj.paper_problem(), iterations=20000, seed=5).intervals.tobytes().hex())"
+    )
     other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     here = hstraj.solve(paper, iterations=20_000, seed=5).intervals.tobytes().hex()
     assert other == here
@@ -70,7 +76,9 @@ def test_runs_setting_does_not_change_a_run(paper):
 
 def test_problem_result_trajectory_pickle(paper):
     lo, hi = paper.waypoints.min(axis=0) - 5, paper.waypoints.max(axis=0) + 5
-    p = hstraj.Problem(paper.waypoints, paper.max_velocity, 80.0, paper.max_jerk, min_position=lo, max_position=hi, jerk_weight=0.01)
+    p = hstraj.Problem(
+        paper.waypoints, paper.max_velocity, 80.0, paper.max_jerk, min_position=lo, max_position=hi, jerk_weight=0.01
+    )
     r = hstraj.solve(p, iterations=5_000, runs=2)
     for thing in (p, r, r.trajectory, paper):
         clone = pickle.loads(pickle.dumps(thing))
@@ -90,3 +98,35 @@ def test_progress_bar(paper, capsys):
     assert r.iterations == 300_000
     err = capsys.readouterr().err
     assert "hstraj" in err and "300k/300k" in err and "100%" in err
+
+
+def test_a_time_limit_ends_the_search_with_its_best_point(paper):
+    r = hstraj.solve(paper, iterations=10**11, time_limit=0.2)
+    assert r.status == hstraj.Status.TIME_LIMIT and r.status == "time_limit"
+    assert r.success and r.feasible
+    assert 0 < r.nit < 10**11 and r.nfev > r.nit
+    assert r.settings["time_limit"] == 0.2
+
+
+def test_a_time_limit_applies_to_every_parallel_run(paper):
+    r = hstraj.solve(paper, iterations=10**11, time_limit=0.2, runs=3)
+    assert [run.status for run in r.runs] == ["time_limit"] * 3
+    assert r.feasible
+
+
+def test_the_progress_callback_error_propagates_and_stops_the_search(paper, monkeypatch):
+    import tqdm.auto
+
+    class Broken:
+        def __init__(self, *args, **kwargs):
+            self.n, self.total = 0, kwargs.get("total")
+
+        def update(self, n):
+            raise RuntimeError("progress bar broke")
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(tqdm.auto, "tqdm", Broken)
+    with pytest.raises(RuntimeError, match="progress bar broke"):
+        hstraj.solve(paper, iterations=10**11, progress=True)

@@ -2,8 +2,9 @@
 spline through the same knots, dense sampling, finite differences)."""
 
 import numpy as np
-from conftest import assert_peaks_match_sampling
 from scipy.interpolate import CubicSpline
+
+from conftest import assert_peaks_match_sampling
 
 
 def via_rows(n_knots):

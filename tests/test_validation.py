@@ -1,5 +1,6 @@
-"""Every bad input is refused with ValueError or TypeError whose message names the quantity,
-the joint or index, and the value; no Rust panic reaches Python."""
+"""Every bad input is refused with one of hstraj's typed errors (a ValueError; a TypeError too
+for a wrong type) whose message names the quantity, the joint or index, and the value, and
+whose attributes carry them; no Rust panic reaches Python."""
 
 import numpy as np
 import pytest
@@ -27,29 +28,89 @@ GOOD_H = np.array([1.0, 1.0, 1.0, 1.0])
 
 CASES = [
     # (id, callable, exception type, fragments the message must contain)
-    ("nan waypoint", lambda: problem(waypoints=with_value(W, (1, 0), np.nan)), ValueError, ["waypoints", "point 1, joint 0", "nan"]),
-    ("inf waypoint", lambda: problem(waypoints=with_value(W, (2, 1), np.inf)), ValueError, ["waypoints", "point 2, joint 1", "inf"]),
-    ("nan velocity limit", lambda: problem(max_velocity=[100.0, np.nan]), ValueError, ["max_velocity", "joint 1", "nan"]),
+    (
+        "nan waypoint",
+        lambda: problem(waypoints=with_value(W, (1, 0), np.nan)),
+        ValueError,
+        ["waypoints", "point 1, joint 0", "nan"],
+    ),
+    (
+        "inf waypoint",
+        lambda: problem(waypoints=with_value(W, (2, 1), np.inf)),
+        ValueError,
+        ["waypoints", "point 2, joint 1", "inf"],
+    ),
+    (
+        "nan velocity limit",
+        lambda: problem(max_velocity=[100.0, np.nan]),
+        ValueError,
+        ["max_velocity", "joint 1", "nan"],
+    ),
     ("inf jerk limit", lambda: problem(max_jerk=[np.inf, 1.0]), ValueError, ["max_jerk", "joint 0", "inf"]),
-    ("zero acceleration limit", lambda: problem(max_acceleration=[60.0, 0.0]), ValueError, ["max_acceleration", "joint 1", "positive", "0"]),
-    ("negative velocity limit", lambda: problem(max_velocity=[-5.0, 90.0]), ValueError, ["max_velocity", "joint 0", "-5"]),
+    (
+        "zero acceleration limit",
+        lambda: problem(max_acceleration=[60.0, 0.0]),
+        ValueError,
+        ["max_acceleration", "joint 1", "positive", "0"],
+    ),
+    (
+        "negative velocity limit",
+        lambda: problem(max_velocity=[-5.0, 90.0]),
+        ValueError,
+        ["max_velocity", "joint 0", "-5"],
+    ),
     ("limit of wrong length", lambda: problem(max_jerk=[1.0, 2.0, 3.0]), ValueError, ["max_jerk", "2", "3"]),
     ("2-D limits", lambda: problem(max_velocity=[[1.0, 2.0]]), ValueError, ["max_velocity", "1-D", "(1, 2)"]),
     ("1-D waypoints", lambda: problem(waypoints=[0.0, 1.0, 2.0]), ValueError, ["waypoints", "2-D", "(3,)"]),
     ("3-D waypoints", lambda: problem(waypoints=np.zeros((3, 2, 2))), ValueError, ["waypoints", "2-D", "(3, 2, 2)"]),
     ("ragged waypoints", lambda: problem(waypoints=[[0.0, 1.0], [2.0]]), ValueError, ["waypoints", "rectangular"]),
     ("text waypoints", lambda: problem(waypoints=[["a", "b"], ["c", "d"]]), TypeError, ["waypoints", "numeric"]),
-    ("object waypoints", lambda: problem(waypoints=np.array([[None, 1], [2, 3]], dtype=object)), TypeError, ["waypoints", "numeric"]),
+    (
+        "object waypoints",
+        lambda: problem(waypoints=np.array([[None, 1], [2, 3]], dtype=object)),
+        TypeError,
+        ["waypoints", "numeric"],
+    ),
     ("complex limit", lambda: problem(max_velocity=[1 + 2j, 1.0]), TypeError, ["max_velocity", "real"]),
     ("string limit", lambda: problem(max_velocity="fast"), TypeError, ["max_velocity", "numeric"]),
-    ("one via-point", lambda: problem(waypoints=W[:1]), ValueError, ["waypoints", "at least 2", "1"]),
-    ("no joint", lambda: problem(waypoints=np.zeros((3, 0)), max_velocity=[], max_acceleration=[], max_jerk=[]), ValueError, ["joint", "0"]),
+    ("one via-point", lambda: problem(waypoints=W[:1]), ValueError, ["waypoints", "at least 2 via-points", "1"]),
+    (
+        "no joint",
+        lambda: problem(waypoints=np.zeros((3, 0)), max_velocity=[], max_acceleration=[], max_jerk=[]),
+        ValueError,
+        ["joint", "0"],
+    ),
     ("nothing moves", lambda: problem(waypoints=np.ones((3, 2))), ValueError, ["no joint moves"]),
-    ("overflowing waypoints", lambda: problem(waypoints=with_value(W, (1, 0), 1e300)), ValueError, ["overflow", "rescale"]),
-    ("underflowing limits", lambda: problem(max_velocity=[1e-300] * 2, max_acceleration=[1e-300] * 2, max_jerk=[1e-300] * 2), ValueError, ["overflow", "duration"]),
-    ("min without max position", lambda: problem(min_position=[-90, -90]), ValueError, ["min_position", "max_position"]),
-    ("crossed position limits", lambda: problem(min_position=[0, 50], max_position=[90, 40]), ValueError, ["min_position[joint 1]", "50", "40"]),
-    ("via-point outside position limits", lambda: problem(min_position=[-90, -90], max_position=[40, 90]), ValueError, ["waypoints[point 2, joint 0]", "45", "[-90, 40]"]),
+    (
+        "overflowing waypoints",
+        lambda: problem(waypoints=with_value(W, (1, 0), 1e300)),
+        ValueError,
+        ["overflow", "rescale"],
+    ),
+    (
+        "underflowing limits",
+        lambda: problem(max_velocity=[1e-300] * 2, max_acceleration=[1e-300] * 2, max_jerk=[1e-300] * 2),
+        ValueError,
+        ["overflow", "duration"],
+    ),
+    (
+        "min without max position",
+        lambda: problem(min_position=[-90, -90]),
+        ValueError,
+        ["min_position", "max_position"],
+    ),
+    (
+        "crossed position limits",
+        lambda: problem(min_position=[0, 50], max_position=[90, 40]),
+        ValueError,
+        ["min_position[joint 1]", "50", "40"],
+    ),
+    (
+        "via-point outside position limits",
+        lambda: problem(min_position=[-90, -90], max_position=[40, 90]),
+        ValueError,
+        ["waypoints[point 2, joint 0]", "45", "[-90, 40]"],
+    ),
     ("zero time weight", lambda: problem(time_weight=0.0), ValueError, ["time_weight", "positive", "0"]),
     ("negative jerk weight", lambda: problem(jerk_weight=-1.0), ValueError, ["jerk_weight", "-1"]),
     ("nan jerk weight", lambda: problem(jerk_weight=np.nan), ValueError, ["jerk_weight", "finite", "nan"]),
@@ -61,36 +122,64 @@ CASES = [
     ("inf interval", lambda: P.evaluate([1.0, 1.0, 1.0, np.inf]), ValueError, ["intervals[3]", "inf"]),
     ("2-D intervals", lambda: P.evaluate(np.ones((2, 2))), ValueError, ["intervals", "1-D"]),
     # sampling
-    ("time before the start", lambda: P.trajectory(GOOD_H).sample([-0.1]), ValueError, ["t[0]", "-0.1", "[0, 4"]),
+    ("time before the start", lambda: P.trajectory(GOOD_H).sample([-0.1]), ValueError, ["t[0]", "-0.1", "[0, 4]"]),
     ("time after the end", lambda: P.trajectory(GOOD_H).sample([0.0, 4.5]), ValueError, ["t[1]", "4.5"]),
     ("nan time", lambda: P.trajectory(GOOD_H).sample([np.nan]), ValueError, ["t[0]", "nan"]),
     ("bad dt", lambda: P.trajectory(GOOD_H).sample_uniform(0.0), ValueError, ["dt", "0"]),
     # solve settings
-    ("zero iterations", lambda: hstraj.solve(P, iterations=0), ValueError, ["iterations", "at least 1", "0"]),
+    ("zero iterations", lambda: hstraj.solve(P, iterations=0), ValueError, ["iterations", "[1, 2^63)", "0"]),
     ("negative iterations", lambda: hstraj.solve(P, iterations=-5), ValueError, ["iterations", "-5"]),
     ("float iterations", lambda: hstraj.solve(P, iterations=1e5), TypeError, ["iterations", "integer", "100000.0"]),
     ("bool iterations", lambda: hstraj.solve(P, iterations=True), TypeError, ["iterations", "integer"]),
     ("hmcr above 1", lambda: hstraj.solve(P, hmcr=1.2), ValueError, ["hmcr", "[0, 1]", "1.2"]),
     ("negative par", lambda: hstraj.solve(P, par=-0.1), ValueError, ["par", "[0, 1]", "-0.1"]),
     ("par_final above 1", lambda: hstraj.solve(P, par_final=3), ValueError, ["par_final", "3"]),
-    ("zero harmony memory", lambda: hstraj.solve(P, hms=0), ValueError, ["hms", "at least 1", "0"]),
+    ("zero harmony memory", lambda: hstraj.solve(P, hms=0), ValueError, ["hms", "[1, 100000]", "0"]),
     ("zero bandwidth", lambda: hstraj.solve(P, bw=0.0), ValueError, ["bw", "0"]),
     ("nan bandwidth", lambda: hstraj.solve(P, bw=np.nan), ValueError, ["bw", "nan"]),
     ("final bandwidth above start", lambda: hstraj.solve(P, bw=0.01, bw_final=0.1), ValueError, ["bw_final", "0.1"]),
     ("negative seed", lambda: hstraj.solve(P, seed=-1), ValueError, ["seed", "-1"]),
     ("huge seed", lambda: hstraj.solve(P, seed=2**64), ValueError, ["seed", str(2**64)]),
     ("zero runs", lambda: hstraj.solve(P, runs=0), ValueError, ["runs", "0"]),
-    ("unknown method", lambda: hstraj.solve(P, method="newton"), ValueError, ["method", "'newton'", "'hs'", "'sqp'", "'hybrid'"]),
+    (
+        "unknown method",
+        lambda: hstraj.solve(P, method="newton"),
+        ValueError,
+        ["method", "'newton'", "'hs'", "'sqp'", "'hybrid'"],
+    ),
     ("unknown variant", lambda: hstraj.solve(P, variant="jazz"), ValueError, ["variant", "'jazz'", "'classic'"]),
     ("unknown constraints", lambda: hstraj.solve(P, constraints="soft"), ValueError, ["constraints", "'soft'"]),
     ("crossed bounds", lambda: hstraj.solve(P, bounds=(1.0, 0.5)), ValueError, ["lower", "1"]),
     ("bounds of three", lambda: hstraj.solve(P, bounds=(0.1, 0.5, 1.0)), ValueError, ["bounds", "(lower, upper)"]),
-    ("zero penalty weight", lambda: hstraj.solve(P, constraints="penalty", penalty_weight=0.0), ValueError, ["penalty weight", "0"]),
+    (
+        "zero penalty weight",
+        lambda: hstraj.solve(P, constraints="penalty", penalty_weight=0.0),
+        ValueError,
+        ["penalty_weight", "(0, inf)", "0"],
+    ),
     ("x0 for hs", lambda: hstraj.solve(P, x0=GOOD_H), ValueError, ["x0", "sqp"]),
     ("x0 of wrong length", lambda: hstraj.solve(P, method="sqp", x0=[1.0, 1.0]), ValueError, ["x0", "4", "2"]),
     ("negative x0", lambda: hstraj.solve(P, method="sqp", x0=[1.0, -1.0, 1.0, 1.0]), ValueError, ["x0[1]", "-1"]),
     ("not a problem", lambda: hstraj.solve({"waypoints": W}), TypeError, ["hstraj.Problem", "dict"]),
     ("compare seeds", lambda: hstraj.compare(P, seeds=0, verbose=False), ValueError, ["seeds", "0"]),
+    # options that do not apply to the method
+    ("hms for sqp", lambda: hstraj.solve(P, method="sqp", hms=0), ValueError, ["hms", "does not apply", "sqp"]),
+    ("time limit for sqp", lambda: hstraj.solve(P, method="sqp", time_limit=1.0), ValueError, ["time_limit", "sqp"]),
+    (
+        "penalty weight without penalty",
+        lambda: hstraj.solve(P, penalty_weight=5.0),
+        ValueError,
+        ["penalty_weight", "penalty", "5"],
+    ),
+    ("zero time limit", lambda: hstraj.solve(P, time_limit=0.0), ValueError, ["time_limit", "positive", "0"]),
+    (
+        "config of another type",
+        lambda: hstraj.solve(P, config={"hms": 3}),
+        TypeError,
+        ["config", "HarmonyConfig", "dict"],
+    ),
+    ("config with a bad setting", lambda: hstraj.HarmonyConfig(hmcr=2.0), ValueError, ["hmcr", "[0, 1]", "2"]),
+    ("config with a string count", lambda: hstraj.HarmonyConfig(hms="10"), TypeError, ["hms", "integer", "'10'"]),
 ]
 
 
@@ -99,6 +188,7 @@ def test_bad_input_is_refused_with_a_message_naming_the_culprit(call, error, fra
     with pytest.raises(error) as caught:
         call()
     assert type(caught.value).__name__ != "PanicException"
+    assert isinstance(caught.value, hstraj.HstrajError), type(caught.value)
     message = str(caught.value)
     for fragment in fragments:
         # Case-blind for NaN: Rust writes "NaN", Python "nan".
@@ -124,3 +214,108 @@ def test_inputs_are_copied_and_read_only():
     assert p.waypoints[0, 0] == 0.0
     with pytest.raises(ValueError):
         p.waypoints[0, 0] = 1.0
+
+
+ATTRIBUTE_CASES = [
+    # (id, callable, class, quantity, index, joint, value)
+    (
+        "negative limit",
+        lambda: problem(max_velocity=[-5.0, 90.0]),
+        hstraj.InvalidArgumentError,
+        "max_velocity",
+        0,
+        0,
+        -5.0,
+    ),
+    (
+        "nan waypoint",
+        lambda: problem(waypoints=with_value(W, (1, 0), np.nan)),
+        hstraj.InvalidArgumentError,
+        "waypoints",
+        (1, 0),
+        0,
+        None,
+    ),
+    ("wrong length", lambda: problem(max_jerk=[1.0, 2.0, 3.0]), hstraj.InvalidArgumentError, "max_jerk", None, None, 3),
+    (
+        "unknown variant",
+        lambda: hstraj.HarmonyConfig(variant="jazz"),
+        hstraj.InvalidArgumentError,
+        "variant",
+        None,
+        None,
+        "jazz",
+    ),
+    ("huge seed", lambda: hstraj.HarmonyConfig(seed=2**64), hstraj.InvalidArgumentError, "seed", None, None, 2**64),
+    ("zero interval", lambda: P.evaluate([1.0, 0.0, 1.0, 1.0]), hstraj.InvalidArgumentError, "intervals", 1, None, 0.0),
+    ("late time", lambda: P.trajectory(GOOD_H).sample([0.0, 4.5]), hstraj.InvalidArgumentError, "t", 1, None, 4.5),
+    (
+        "nothing moves",
+        lambda: problem(waypoints=np.ones((3, 2))),
+        hstraj.InfeasibleProblemError,
+        "waypoints",
+        None,
+        None,
+        None,
+    ),
+    (
+        "outside limits",
+        lambda: problem(min_position=[-90, -90], max_position=[40, 90]),
+        hstraj.InfeasibleProblemError,
+        "waypoints",
+        (2, 0),
+        0,
+        45.0,
+    ),
+    (
+        "overflow",
+        lambda: problem(waypoints=with_value(W, (1, 0), 1e300)),
+        hstraj.NumericalRangeError,
+        None,
+        None,
+        None,
+        None,
+    ),
+    (
+        "string limit",
+        lambda: problem(max_velocity="fast"),
+        hstraj.ArgumentTypeError,
+        "max_velocity",
+        None,
+        None,
+        "fast",
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    "call,cls,quantity,index,joint,value", [c[1:] for c in ATTRIBUTE_CASES], ids=[c[0] for c in ATTRIBUTE_CASES]
+)
+def test_errors_carry_the_quantity_index_joint_and_value(call, cls, quantity, index, joint, value):
+    with pytest.raises(cls) as caught:
+        call()
+    err = caught.value
+    assert type(err) is cls
+    if value is not None and isinstance(value, float) and np.isnan(value):
+        assert np.isnan(err.value)
+    elif value is not None:
+        assert err.value == value
+    assert (err.quantity, err.index, err.joint) == (quantity, index, joint)
+
+
+def test_errors_pickle_with_their_attributes():
+    import pickle
+
+    with pytest.raises(hstraj.InvalidArgumentError) as caught:
+        problem(max_velocity=[-5.0, 90.0])
+    back = pickle.loads(pickle.dumps(caught.value))
+    assert type(back) is hstraj.InvalidArgumentError and str(back) == str(caught.value)
+    assert (back.quantity, back.index, back.joint, back.value) == ("max_velocity", 0, 0, -5.0)
+
+
+def test_type_errors_are_also_type_errors_and_invalid_arguments():
+    assert issubclass(hstraj.ArgumentTypeError, TypeError) and issubclass(
+        hstraj.ArgumentTypeError, hstraj.InvalidArgumentError
+    )
+    for cls in (hstraj.InvalidArgumentError, hstraj.InfeasibleProblemError, hstraj.NumericalRangeError):
+        assert issubclass(cls, hstraj.HstrajError) and issubclass(cls, ValueError)

@@ -7,9 +7,9 @@ from typing import List, Optional
 
 import numpy as np
 
+from ._errors import invalid, wrong_type
 from ._paper import PAPER_MAX_ACCELERATION, PAPER_MAX_JERK, PAPER_MAX_VELOCITY, PAPER_RESULTS, PAPER_WAYPOINTS
 from ._problem import Problem
-from ._errors import invalid, wrong_type
 from ._result import Result
 from ._solve import solve
 from ._validate import as_int
@@ -62,13 +62,15 @@ class Comparison:
 
     def table(self) -> str:
         lines = [
-            f"| method | runs | best (s) | median (s) | worst (s) | gap of median | gap of worst | median wall time | feasible |",
+            "| method | runs | best (s) | median (s) | worst (s) | gap of median | gap of worst "
+            "| median wall time | feasible |",
             "|---|---|---|---|---|---|---|---|---|",
         ]
         for m in self.methods:
             lines.append(
                 f"| {m.name} | {len(m.total_times)} | {m.best:.8f} | {m.median:.8f} | {m.worst:.8f} | "
-                f"{self.gap(m.median):.1e} | {self.gap(m.worst):.1e} | {m.median_wall_time * 1e3:.1f} ms | {m.feasible} |"
+                f"{self.gap(m.median):.1e} | {self.gap(m.worst):.1e} | {m.median_wall_time * 1e3:.1f} ms "
+                f"| {m.feasible} |"
             )
         for name, value in (self.paper or {}).items():
             lines.append(f"| paper: {name} | | {value:.4f} | | | {self.gap(value):.1e} | | | |")
@@ -108,9 +110,7 @@ def compare(problem: Problem, seeds: int = 20, *, verbose: bool = True) -> Compa
     summaries = []
     for name, settings, repeats in plans:
         seeded = settings["method"] != "sqp"  # SLSQP is deterministic and takes no seed
-        results: List[Result] = [
-            solve(problem, **settings, **({"seed": s} if seeded else {})) for s in range(repeats)
-        ]
+        results: List[Result] = [solve(problem, **settings, **({"seed": s} if seeded else {})) for s in range(repeats)]
         summaries.append(
             MethodSummary(
                 name,

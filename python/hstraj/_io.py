@@ -20,8 +20,14 @@ from ._problem import Problem
 from ._solve import HS_SETTINGS
 
 PROBLEM_KEYS = {
-    "waypoints", "max_velocity", "max_acceleration", "max_jerk",
-    "min_position", "max_position", "time_weight", "jerk_weight",
+    "waypoints",
+    "max_velocity",
+    "max_acceleration",
+    "max_jerk",
+    "min_position",
+    "max_position",
+    "time_weight",
+    "jerk_weight",
 }
 REQUIRED_KEYS = ("waypoints", "max_velocity", "max_acceleration", "max_jerk")
 SOLVER_KEYS = {"method", "time_limit", *HS_SETTINGS}
@@ -71,7 +77,9 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
             raise ProblemFileError(f"{path}: missing key '{key}'")
     unknown = sorted(set(data) - PROBLEM_KEYS)
     if unknown:
-        raise ProblemFileError(f"{path}: unknown key '{unknown[0]}' (known: {', '.join(sorted(PROBLEM_KEYS | {'solver', 'units'}))})")
+        raise ProblemFileError(
+            f"{path}: unknown key '{unknown[0]}' (known: {', '.join(sorted(PROBLEM_KEYS | {'solver', 'units'}))})"
+        )
     unknown = sorted(set(solver) - SOLVER_KEYS)
     if unknown:
         raise ProblemFileError(f"{path}: unknown key 'solver.{unknown[0]}' (known: {', '.join(sorted(SOLVER_KEYS))})")
@@ -87,7 +95,9 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
             jerk_weight=data.get("jerk_weight", 0.0),
         )
     except HstrajError as err:
-        raise ProblemFileError(f"{path}: {err}", quantity=err.quantity, index=err.index, joint=err.joint, value=err.value) from None
+        raise ProblemFileError(
+            f"{path}: {err}", quantity=err.quantity, index=err.index, joint=err.joint, value=err.value
+        ) from None
     return problem, solver, units
 
 

@@ -33,7 +33,7 @@ def solve_sqp(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed: O
         start = naive_start(problem)
     else:
         start = as_float_array("x0", x0, 1)
-        core.check_intervals(start)
+        core.check_intervals(start, "x0")
     # SLSQP works on x = h / unit with the objective divided by its value at the start, so
     # that variables and objective are of order one whatever the problem's units (unscaled,
     # some random problems stopped far above the optimum: BENCHMARKS.md).

@@ -141,4 +141,6 @@ class Trajectory:
         return (Trajectory, (self._problem, self._intervals))
 
     def __repr__(self) -> str:
-        return f"Trajectory(duration={self.duration:.6g}, n_joints={self.n_joints}, n_knots={self._knot_times.shape[0]})"
+        return (
+            f"Trajectory(duration={self.duration:.6g}, n_joints={self.n_joints}, n_knots={self._knot_times.shape[0]})"
+        )

@@ -13,8 +13,6 @@ import argparse
 import sys
 from typing import Optional, Sequence
 
-import numpy as np
-
 from ._core import HarmonyConfig
 from ._errors import HstrajError
 from ._io import load_problem_file

@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 
 use super::errors::{to_py, wrong_type};
-use crate::error::{HstrajError, Index};
+use crate::error::HstrajError;
 use crate::harmony::{check_runs, HarmonyConfig, Variant};
 use crate::search::Constraints;
 
@@ -17,12 +17,7 @@ fn count(quantity: &'static str, value: &Bound<'_, PyAny>) -> PyResult<u64> {
     }
     let wide: i128 = value.call_method0("__index__")?.extract().unwrap_or(i128::MAX);
     u64::try_from(wide).map_err(|_| {
-        to_py(HstrajError::OutOfRange {
-            quantity,
-            index: Index::None,
-            range: HarmonyConfig::integer_range(quantity),
-            value: wide as f64,
-        })
+        to_py(HstrajError::IntegerOutOfRange { quantity, range: HarmonyConfig::integer_range(quantity), value: wide })
     })
 }
 
@@ -201,7 +196,8 @@ impl PyHarmonyConfig {
         out.set_item("variant", self.core.variant.name())?;
         out.set_item("constraints", self.constraints.name())?;
         out.set_item("penalty_weight", self.penalty_weight())?;
-        out.set_item("bounds", (self.core.lower, self.core.upper))?;
+        // A list, as JSON reads it back, so that recorded settings compare equal.
+        out.set_item("bounds", vec![self.core.lower, self.core.upper])?;
         out.set_item("runs", self.runs)?;
         out.set_item("history_points", self.core.history_points)?;
         Ok(out)

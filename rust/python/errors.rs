@@ -39,6 +39,7 @@ fn build(py: Python<'_>, err: &HstrajError) -> PyResult<PyErr> {
         HstrajError::UnknownName { got, .. } => kwargs.set_item("value", got)?,
         // Lengths as ints, not as the f64 the core carries for every value.
         HstrajError::WrongLength { got, .. } | HstrajError::TooFew { got, .. } => kwargs.set_item("value", got)?,
+        HstrajError::IntegerOutOfRange { value, .. } => kwargs.set_item("value", value)?,
         other => kwargs.set_item("value", other.value())?,
     }
     Ok(PyErr::from_value(cls.call((err.to_string(),), Some(&kwargs))?))

@@ -28,9 +28,9 @@ pub struct CoreProblem {
 
 impl CoreProblem {
     /// `array` as `n_points + 1` positive finite interval times, or the core's error.
-    fn intervals<'a>(&self, name: &str, array: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
+    fn intervals<'a>(&self, name: &'static str, array: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
         let h = slice(name, array)?;
-        self.problem.check_intervals(h).map_err(to_py)?;
+        self.problem.check_intervals_named(name, h).map_err(to_py)?;
         Ok(h)
     }
 }
@@ -125,9 +125,16 @@ impl CoreProblem {
         self.problem.n_intervals()
     }
 
-    /// Raises the core's error unless `intervals` are `n_points + 1` positive finite numbers.
-    fn check_intervals(&self, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
-        self.intervals("intervals", &intervals).map(|_| ())
+    /// Raises the core's error unless `intervals` are `n_points + 1` positive finite numbers;
+    /// the error calls them `name` ("intervals", "x0" or "shape").
+    #[pyo3(signature = (intervals, name="intervals"))]
+    fn check_intervals(&self, intervals: PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<()> {
+        let name = match name {
+            "x0" => "x0",
+            "shape" => "shape",
+            _ => "intervals",
+        };
+        self.intervals(name, &intervals).map(|_| ())
     }
 
     /// Exact peaks, objective and feasibility at `intervals`.
@@ -224,9 +231,10 @@ impl CoreProblem {
                         }
                         Err(mpsc::RecvTimeoutError::Timeout) if python_error.is_none() => Python::attach(|py| {
                             let checked = py.check_signals().and_then(|_| match &progress {
-                                Some(callback) => {
-                                    callback.bind(py).call1((control.iterations_done.load(Ordering::Relaxed),)).map(|_| ())
-                                }
+                                Some(callback) => callback
+                                    .bind(py)
+                                    .call1((control.iterations_done.load(Ordering::Relaxed),))
+                                    .map(|_| ()),
                                 None => Ok(()),
                             });
                             if let Err(err) = checked {

@@ -92,11 +92,10 @@ impl PyTrajectory {
         let mut states = vec![JointState::default(); nj];
         for (row, &time) in t.iter().enumerate() {
             self.trajectory.at_time(time, &mut states).map_err(|_| {
-                to_py(HstrajError::OutOfRange {
-                    quantity: "t",
+                to_py(HstrajError::OutsideTimeRange {
                     index: Index::Entry(row),
-                    range: "[0, duration] (the trajectory's time range)",
                     value: time,
+                    duration: self.trajectory.duration(),
                 })
             })?;
             for s in &states {
