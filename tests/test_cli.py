@@ -53,6 +53,43 @@ def test_flags_override_the_file(tmp_path):
     assert hstraj.Result.from_json(result_path).method == "sqp"
 
 
+def test_method_sqp_drops_the_files_harmony_search_settings(tmp_path):
+    # The file asks for the hybrid with HS settings; --method sqp must not pass them on
+    # (solve raises for options that do not apply to the method).
+    result_path = tmp_path / "r.json"
+    out = run("solve", EXAMPLES / "pick_and_place.toml", "--method", "sqp", "--output", result_path)
+    assert out.returncode == 0, out.stderr
+    r = hstraj.Result.from_json(result_path)
+    assert r.method == "sqp" and r.status == "converged" and r.feasible
+
+
+def test_time_limit_flag(tmp_path):
+    result_path = tmp_path / "r.json"
+    out = run("solve", EXAMPLES / "paper.json", "--iterations", 10**11, "--time-limit", 0.3, "--output", result_path)
+    assert out.returncode == 0, out.stderr
+    r = hstraj.Result.from_json(result_path)
+    assert r.status == "time_limit" and r.nit < 10**11 and r.feasible
+
+
+def test_a_bug_is_not_reported_as_bad_input(monkeypatch, tmp_path):
+    # Only hstraj's own errors (and file errors) become "hstraj: error: ..." with status 2;
+    # anything else is a bug and must show its traceback.
+    import hstraj.cli
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(hstraj.cli, "solve", broken)
+    with pytest.raises(ZeroDivisionError):
+        hstraj.cli.main(["solve", str(EXAMPLES / "paper.json")])
+
+
+def test_an_unwritable_output_is_a_one_line_error(tmp_path):
+    out = run("solve", EXAMPLES / "paper.json", "--iterations", 1000, "--output", tmp_path / "no" / "such" / "r.json")
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert "r.json" in out.stderr
+
+
 BAD_FILES = [
     ("missing.toml", None, "cannot read"),
     ("broken.toml", "waypoints = [[1, 2", "not valid TOML"),

@@ -55,3 +55,17 @@ def test_random_problems_feasible(joints, points):
     r = hstraj.solve(problem, iterations=30_000, seed=1)
     assert r.feasible
     assert_respects_limits_densely(r)
+
+
+# sha256 of the seed-0 intervals (float64 bytes) of `solve(paper_problem())`, and of its
+# history, recorded before the core was layered: a seed's result must never change unnoticed.
+SEED_0_INTERVALS_SHA256 = "12e195232ffb148182e408e02a588b7575575da157c89ee9ea00657813e18694"
+SEED_0_HISTORY_SHA256 = "5e7bbfee96c22f604ea202b042d4ba31164fb581d6aa43163ed4ac72869f721f"
+
+
+def test_the_default_search_is_bit_identical_to_the_recorded_one(paper):
+    import hashlib
+
+    r = hstraj.solve(paper)
+    assert hashlib.sha256(r.x.tobytes()).hexdigest() == SEED_0_INTERVALS_SHA256
+    assert hashlib.sha256(r.history.tobytes()).hexdigest() == SEED_0_HISTORY_SHA256
