@@ -22,16 +22,16 @@ fn candidate_evaluation(c: &mut Criterion) {
     let shape = [0.24, 0.71, 0.97, 0.59, 0.29];
     // `rank` is what the search calls per candidate; `score` adds the cbrt of the scale.
     c.bench_function("evaluate/paper rank (spline + peaks + time scaling)", |b| {
-        b.iter(|| evaluator.rank(&problem, black_box(&shape)))
+        b.iter(|| evaluator.rank(&problem, black_box(&shape), &[]))
     });
     c.bench_function("evaluate/paper score (rank + exact scale)", |b| {
-        b.iter(|| evaluator.score(&problem, black_box(&shape)))
+        b.iter(|| evaluator.score(&problem, black_box(&shape), &[]))
     });
     // As the search meets most candidates late in a run: worse than the memory's worst, and
     // turned away on the acceleration and jerk peaks alone.
-    let cutoff = hstraj::Rank { key: 1e-3 * evaluator.rank(&problem, &shape).key, violation: 0.0 };
+    let cutoff = hstraj::Rank { key: 1e-3 * evaluator.rank(&problem, &shape, &[]).key, violation: 0.0 };
     c.bench_function("evaluate/paper rank_if_better, rejected early", |b| {
-        b.iter(|| evaluator.rank_if_better(&problem, black_box(&shape), &cutoff))
+        b.iter(|| evaluator.rank_if_better(&problem, black_box(&shape), &[], &cutoff))
     });
 }
 

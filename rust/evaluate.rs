@@ -133,10 +133,33 @@ impl Score {
         Score { scale: f64::INFINITY, total_time: f64::INFINITY, objective: f64::INFINITY, violation: f64::INFINITY };
 }
 
+/// The knot constants and differences of a candidate: the problem's own when `free` is empty
+/// (the paper's spline, or the default free positions), else filled into the buffers.
+#[inline]
+fn select_knots<'a>(
+    problem: &'a Problem,
+    free: &[f64],
+    constants: &'a mut [f64],
+    differences: &'a mut [f64],
+) -> (&'a [f64], &'a [f64]) {
+    if free.is_empty() {
+        problem.knots()
+    } else {
+        problem.fill_knots(free, constants, differences);
+        (constants, differences)
+    }
+}
+
 /// Reusable buffers for evaluating candidates of one problem. Allocates once, in `new`.
+///
+/// Every method takes the candidate's free positions `free` (`(n_free, N)` knot-major, see
+/// `Problem::fill_knots`); pass `&[]` for the paper's spline (or the default positions).
 #[derive(Debug, Clone)]
 pub struct Evaluator {
     system: SplineSystem,
+    /// Knot constants and differences of the last candidate with free positions.
+    constants: Vec<f64>,
+    differences: Vec<f64>,
     /// Knot-major, `n_knots * N`.
     positions: Vec<f64>,
     accelerations: Vec<f64>,
@@ -149,9 +172,12 @@ pub struct Evaluator {
 
 impl Evaluator {
     pub fn new(problem: &Problem) -> Evaluator {
-        let n = problem.n_knots();
+        let (n, nj) = (problem.n_knots(), problem.n_joints());
+        let with_free = problem.n_free() > 0;
         Evaluator {
-            system: SplineSystem::new(problem.n_points()),
+            system: SplineSystem::new(n),
+            constants: vec![0.0; if with_free { n * nj } else { 0 }],
+            differences: vec![0.0; if with_free { (n - 1) * nj } else { 0 }],
             positions: vec![0.0; n * problem.n_joints()],
             accelerations: vec![0.0; n * problem.n_joints()],
             buffers: PeakBuffers::new(problem.n_joints()),
@@ -166,17 +192,17 @@ impl Evaluator {
 
     /// Exact peaks of every joint at intervals `h` (assumed validated). The position range
     /// is computed only when the problem has position limits.
-    pub fn peaks(&mut self, problem: &Problem, h: &[f64]) -> &Peaks {
-        self.fill(problem, h, problem.position_limits().is_some())
+    pub fn peaks(&mut self, problem: &Problem, h: &[f64], free: &[f64]) -> &Peaks {
+        self.fill(problem, h, free, problem.position_limits().is_some())
     }
 
     /// Same as `peaks`, but always computes the position range (for reporting).
-    pub fn peaks_with_positions(&mut self, problem: &Problem, h: &[f64]) -> &Peaks {
-        self.fill(problem, h, true)
+    pub fn peaks_with_positions(&mut self, problem: &Problem, h: &[f64], free: &[f64]) -> &Peaks {
+        self.fill(problem, h, free, true)
     }
 
-    fn fill(&mut self, problem: &Problem, h: &[f64], with_positions: bool) -> &Peaks {
-        self.solve(problem, h);
+    fn fill(&mut self, problem: &Problem, h: &[f64], free: &[f64], with_positions: bool) -> &Peaks {
+        self.solve(problem, h, free);
         for j in 0..problem.n_joints() {
             self.peaks.joints[j] = self.buffers.joint(j);
             self.peaks.position_range[j] =
@@ -187,9 +213,10 @@ impl Evaluator {
 
     /// Splines of every joint and their peaks, into the buffers.
     #[inline]
-    fn solve(&mut self, problem: &Problem, h: &[f64]) {
+    fn solve(&mut self, problem: &Problem, h: &[f64], free: &[f64]) {
         self.system.factor(h);
-        self.system.solve(problem.n_joints(), problem.knots(), h, &mut self.positions, &mut self.accelerations);
+        let knots = select_knots(problem, free, &mut self.constants, &mut self.differences);
+        self.system.solve(problem.n_joints(), knots, h, &mut self.positions, &mut self.accelerations);
         self.buffers.compute(h, self.system.inverse_intervals(), &self.positions, &self.accelerations);
     }
 
@@ -201,8 +228,8 @@ impl Evaluator {
 
     /// Ratios of the peaks to the limits (max over joints) and the other sums a score needs.
     #[inline]
-    fn summary(&mut self, problem: &Problem, shape: &[f64]) -> Summary {
-        self.solve(problem, shape);
+    fn summary(&mut self, problem: &Problem, shape: &[f64], free: &[f64]) -> Summary {
+        self.solve(problem, shape, free);
         let nj = problem.n_joints();
         let [velocity, acceleration, jerk] = max_ratios(problem, &self.buffers, true);
         let mut out = Summary {
@@ -223,8 +250,8 @@ impl Evaluator {
     }
 
     /// The shape `d` scaled to its best feasible duration, and its objective.
-    pub fn score(&mut self, problem: &Problem, shape: &[f64]) -> Score {
-        let summary = self.summary(problem, shape);
+    pub fn score(&mut self, problem: &Problem, shape: &[f64], free: &[f64]) -> Score {
+        let summary = self.summary(problem, shape, free);
         let scale = summary.velocity.max(summary.acceleration.sqrt()).max(summary.jerk.cbrt());
         let objective = problem.objective();
         let n = problem.n_joints() as f64;
@@ -253,13 +280,14 @@ impl Evaluator {
     /// key from below, so most losing candidates are turned away before their velocities
     /// are computed.
     #[inline]
-    pub fn rank_if_better(&mut self, problem: &Problem, shape: &[f64], cutoff: &Rank) -> Option<Rank> {
+    pub fn rank_if_better(&mut self, problem: &Problem, shape: &[f64], free: &[f64], cutoff: &Rank) -> Option<Rank> {
         if !problem.objective().is_minimum_time() || problem.position_limits().is_some() || cutoff.violation != 0.0 {
-            let rank = self.rank(problem, shape);
+            let rank = self.rank(problem, shape, free);
             return rank.better_than(cutoff).then_some(rank);
         }
         self.system.factor(shape);
-        self.system.solve_accelerations(problem.n_joints(), problem.knot_differences(), &mut self.accelerations);
+        let (constants, differences) = select_knots(problem, free, &mut self.constants, &mut self.differences);
+        self.system.solve_accelerations(problem.n_joints(), differences, &mut self.accelerations);
         let inv_h = self.system.inverse_intervals();
         self.buffers.compute_acceleration_and_jerk(shape, inv_h, &self.accelerations);
         let [_, acceleration, jerk] = max_ratios(problem, &self.buffers, false);
@@ -268,7 +296,7 @@ impl Evaluator {
         if cubed_time(duration, 0.0, acceleration, jerk) >= cutoff.key {
             return None;
         }
-        knot_positions(problem.n_joints(), problem.knots().0, shape, &self.accelerations, &mut self.positions);
+        knot_positions(problem.n_joints(), constants, shape, &self.accelerations, &mut self.positions);
         self.buffers.compute_velocity(shape, inv_h, &self.positions, &self.accelerations);
         let velocity = max_ratios(problem, &self.buffers, true)[0];
         let jerk_squared_integral: f64 = self.buffers.jerk_squared_integral[..problem.n_joints()].iter().sum();
@@ -285,12 +313,12 @@ impl Evaluator {
     /// time it is `cubed_time`, which spares the `cbrt` (a software routine, a large share of
     /// a candidate's time).
     #[inline]
-    pub fn rank(&mut self, problem: &Problem, shape: &[f64]) -> Rank {
+    pub fn rank(&mut self, problem: &Problem, shape: &[f64], free: &[f64]) -> Rank {
         if !problem.objective().is_minimum_time() {
-            let s = self.score(problem, shape);
+            let s = self.score(problem, shape, free);
             return Rank { key: s.objective, violation: s.violation };
         }
-        let summary = self.summary(problem, shape);
+        let summary = self.summary(problem, shape, free);
         let key = cubed_time(summary.duration, summary.velocity, summary.acceleration, summary.jerk);
         if key.is_finite() && key > 0.0 && summary.is_finite() {
             Rank { key, violation: summary.violation }

@@ -22,6 +22,9 @@ use crate::spline::{gather_joint, SplineSystem};
 #[derive(Debug, Clone)]
 struct Buffers<T: Real> {
     system: SplineSystem<T>,
+    /// Knot constants (free positions included) and their differences.
+    constants: Vec<T>,
+    differences: Vec<T>,
     /// Knot-major splines of every joint, and one joint's knots gathered from them.
     all_positions: Vec<T>,
     all_accelerations: Vec<T>,
@@ -34,7 +37,9 @@ impl<T: Real> Buffers<T> {
         let n = problem.n_knots();
         let zeros = |len| vec![T::from(0.0); len];
         Buffers {
-            system: SplineSystem::new(problem.n_points()),
+            system: SplineSystem::new(n),
+            constants: zeros(n * problem.n_joints()),
+            differences: zeros((n - 1) * problem.n_joints()),
             all_positions: zeros(n * problem.n_joints()),
             all_accelerations: zeros(n * problem.n_joints()),
             positions: zeros(n),
@@ -42,11 +47,20 @@ impl<T: Real> Buffers<T> {
         }
     }
 
-    fn values(&mut self, problem: &Problem, h: &[T], out: &mut [T]) {
+    /// The splines of every joint at `z = [h; free]`, into `all_positions`, `all_accelerations`.
+    fn solve(&mut self, problem: &Problem, z: &[T]) {
+        let (h, free) = z.split_at(problem.n_intervals());
+        problem.fill_knots(free, &mut self.constants, &mut self.differences);
+        self.system.factor(h);
+        let knots = (&self.constants[..], &self.differences[..]);
+        self.system.solve(problem.n_joints(), knots, h, &mut self.all_positions, &mut self.all_accelerations);
+    }
+
+    fn values(&mut self, problem: &Problem, z: &[T], out: &mut [T]) {
         let n = problem.n_knots();
         let (zero, one, two) = (T::from(0.0), T::from(1.0), T::from(2.0));
-        self.system.factor(h);
-        self.system.solve(problem.n_joints(), problem.knots(), h, &mut self.all_positions, &mut self.all_accelerations);
+        self.solve(problem, z);
+        let h = &z[..problem.n_intervals()];
         let mut e = 0;
         let mut push = |out: &mut [T], value: T| {
             out[e] = value;
@@ -95,11 +109,12 @@ impl<T: Real> Buffers<T> {
         }
     }
 
-    /// `sum_j integral(jerk_j^2)` at `h` (jerk is piecewise constant, so the integral is exact).
-    fn jerk_squared_integral(&mut self, problem: &Problem, h: &[T]) -> T {
+    /// `sum_j integral(jerk_j^2)` at `z = [h; free]` (jerk is piecewise constant, so the
+    /// integral is exact).
+    fn jerk_squared_integral(&mut self, problem: &Problem, z: &[T]) -> T {
         let nj = problem.n_joints();
-        self.system.factor(h);
-        self.system.solve_accelerations(nj, problem.knot_differences(), &mut self.all_accelerations);
+        self.solve(problem, z);
+        let h = &z[..problem.n_intervals()];
         let rows = self.all_accelerations.chunks_exact(nj);
         let mut total = T::from(0.0);
         for ((a0, a1), &hi) in rows.clone().zip(rows.skip(1)).zip(h) {
@@ -117,7 +132,7 @@ impl<T: Real> Buffers<T> {
 pub struct NlpEvaluator {
     plain: Buffers<f64>,
     dual: Buffers<Dual>,
-    dual_h: Vec<Dual>,
+    dual_z: Vec<Dual>,
     dual_out: Vec<Dual>,
 }
 
@@ -133,53 +148,58 @@ impl NlpEvaluator {
         NlpEvaluator {
             plain: Buffers::new(problem),
             dual: Buffers::new(problem),
-            dual_h: vec![Dual::from(0.0); problem.n_intervals()],
+            dual_z: vec![Dual::from(0.0); problem.n_variables()],
             dual_out: vec![Dual::from(0.0); constraint_count(problem)],
         }
     }
 
-    /// Writes the constraint vector at intervals `h` into `out` (`constraint_count` long).
-    pub fn values(&mut self, problem: &Problem, h: &[f64], out: &mut [f64]) {
-        self.plain.values(problem, h, out);
+    /// Writes the constraint vector at `z = [h; free]` (every interval time, then the free
+    /// positions knot-major; `problem.n_variables()` long) into `out` (`constraint_count` long).
+    pub fn values(&mut self, problem: &Problem, z: &[f64], out: &mut [f64]) {
+        self.plain.values(problem, z, out);
     }
 
-    /// The exact Jacobian of `values`, row-major `(constraint_count, m + 1)`: forward-mode
-    /// differentiation, one pass of the same code on dual numbers per interval (exact where
-    /// the entries are differentiable; `tests/constraints.rs` checks it against finite
+    /// The exact Jacobian of `values`, row-major `(constraint_count, n_variables)`:
+    /// forward-mode differentiation, one pass of the same code on dual numbers per variable
+    /// (exact where the entries are differentiable; `tests/nlp.rs` checks it against finite
     /// differences).
-    pub fn jacobian(&mut self, problem: &Problem, h: &[f64], out: &mut [f64]) {
-        let dim = h.len();
+    pub fn jacobian(&mut self, problem: &Problem, z: &[f64], out: &mut [f64]) {
+        let dim = z.len();
         for k in 0..dim {
-            self.seed_direction(h, k);
-            self.dual.values(problem, &self.dual_h, &mut self.dual_out);
+            self.seed_direction(z, k);
+            self.dual.values(problem, &self.dual_z, &mut self.dual_out);
             for (c, entry) in self.dual_out.iter().enumerate() {
                 out[c * dim + k] = entry.derivative;
             }
         }
     }
 
-    /// The objective `k_T N sum(h) + k_J sum_j integral(jerk_j^2)` at `h` and its exact
-    /// gradient into `gradient`. The time term is linear (gradient `k_T N`); the jerk term is
-    /// differentiated in forward mode, one dual pass per interval, only when it is weighted.
-    pub fn objective_and_gradient(&mut self, problem: &Problem, h: &[f64], gradient: &mut [f64]) -> f64 {
+    /// The objective `k_T N sum(h) + k_J sum_j integral(jerk_j^2)` at `z = [h; free]` and its
+    /// exact gradient into `gradient` (`n_variables` long). The time term is linear in the
+    /// intervals and free of the positions; the jerk term is differentiated in forward mode,
+    /// one dual pass per variable, only when it is weighted.
+    pub fn objective_and_gradient(&mut self, problem: &Problem, z: &[f64], gradient: &mut [f64]) -> f64 {
         let o = problem.objective();
+        let n_intervals = problem.n_intervals();
         let time_slope = o.time_weight * problem.n_joints() as f64;
-        let time_term = time_slope * h.iter().sum::<f64>();
-        gradient.iter_mut().for_each(|g| *g = time_slope);
+        let time_term = time_slope * z[..n_intervals].iter().sum::<f64>();
+        for (k, g) in gradient.iter_mut().enumerate() {
+            *g = if k < n_intervals { time_slope } else { 0.0 };
+        }
         if o.is_minimum_time() {
             return time_term;
         }
-        let value = time_term + o.jerk_weight * self.plain.jerk_squared_integral(problem, h);
+        let value = time_term + o.jerk_weight * self.plain.jerk_squared_integral(problem, z);
         for (k, g) in gradient.iter_mut().enumerate() {
-            self.seed_direction(h, k);
-            *g += o.jerk_weight * self.dual.jerk_squared_integral(problem, &self.dual_h).derivative;
+            self.seed_direction(z, k);
+            *g += o.jerk_weight * self.dual.jerk_squared_integral(problem, &self.dual_z).derivative;
         }
         value
     }
 
-    /// `h` as dual numbers that carry the derivative along interval k.
-    fn seed_direction(&mut self, h: &[f64], k: usize) {
-        for (i, (x, &value)) in self.dual_h.iter_mut().zip(h).enumerate() {
+    /// `z` as dual numbers that carry the derivative along variable k.
+    fn seed_direction(&mut self, z: &[f64], k: usize) {
+        for (i, (x, &value)) in self.dual_z.iter_mut().zip(z).enumerate() {
             *x = if i == k { Dual::variable(value) } else { Dual::from(value) };
         }
     }

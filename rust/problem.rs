@@ -4,7 +4,8 @@
 
 use crate::error::{check_finite, check_positive, HstrajError, Index, Result};
 use crate::peaks::{joint_position_range, PeakBuffers};
-use crate::spline::{gather_joint, knot_constants, SplineSystem};
+use crate::real::Real;
+use crate::spline::{gather_joint, knot_differences, SplineSystem};
 
 /// Weights of the time-jerk objective of Gasparetto & Zanotto:
 /// `F = time_weight * N * sum(h) + jerk_weight * sum_j integral(jerk_j^2)`.
@@ -34,6 +35,20 @@ pub struct PositionLimits {
     pub upper: Vec<f64>,
 }
 
+/// What a knot of the spline carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KnotKind {
+    /// Via-point k, given.
+    Via(usize),
+    /// One of the two knots next to the ends, its position solved from the end conditions.
+    Extra,
+    /// Free knot f: its position (per joint) is a decision variable.
+    Free(usize),
+}
+
+/// Most free knots one via-interval takes (beyond it the problem is a mistake, not a plan).
+pub const MAX_FREE_KNOTS_PER_INTERVAL: usize = 1000;
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
     n_joints: usize,
@@ -44,9 +59,16 @@ pub struct Problem {
     max_velocity: Vec<f64>,
     max_acceleration: Vec<f64>,
     max_jerk: Vec<f64>,
+    /// Free knots in each interval between consecutive via-points (`n_points - 1` counts).
+    free_knots: Vec<usize>,
+    /// Every knot in time order: via-points, the two extra knots, free knots.
+    knot_kinds: Vec<KnotKind>,
+    /// Knot index of each free knot.
+    free_knot_indices: Vec<usize>,
     /// Knot-major constant parts of the knot positions, `c[k * N + j]` (see `spline`), and
     /// their differences `c[k+1] - c[k]`: the right-hand side of the spline system is made of
-    /// these, and they do not depend on the intervals.
+    /// these, and they do not depend on the intervals. With free knots these hold the
+    /// default free positions (`default_free_positions`); candidates bring their own.
     knot_constants: Vec<f64>,
     knot_differences: Vec<f64>,
     /// `1 / limit` per joint, so the search multiplies instead of dividing.
@@ -120,10 +142,12 @@ impl Problem {
                 reason: "waypoints: no joint moves (every via-point is the same), so there is no motion to time".into(),
             });
         }
-        let (knot_constants, knot_differences) = knot_constants(&waypoints, n_joints);
-        let problem = Problem {
-            knot_constants,
-            knot_differences,
+        let mut problem = Problem {
+            free_knots: vec![0; n_points - 1],
+            knot_kinds: Vec::new(),
+            free_knot_indices: Vec::new(),
+            knot_constants: Vec::new(),
+            knot_differences: Vec::new(),
             n_joints,
             n_points,
             waypoints,
@@ -136,8 +160,106 @@ impl Problem {
             position_limits: None,
             objective: Objective::default(),
         };
+        problem.lay_out_knots();
         problem.check_arithmetic()?;
         Ok(problem)
+    }
+
+    /// Adds `counts[i]` free knots between via-points i and i + 1 (`n_points - 1` counts;
+    /// all zero is the paper's spline). The free knots' positions become decision variables.
+    pub fn with_free_knots(mut self, counts: &[usize]) -> Result<Problem> {
+        if counts.len() != self.n_points - 1 {
+            return Err(HstrajError::WrongLength {
+                quantity: "free_knots",
+                expected: self.n_points - 1,
+                hint: " (one count per interval between consecutive via-points)",
+                got: counts.len(),
+            });
+        }
+        for (i, &e) in counts.iter().enumerate() {
+            if e > MAX_FREE_KNOTS_PER_INTERVAL {
+                return Err(HstrajError::OutOfRange {
+                    quantity: "free_knots",
+                    index: Index::Entry(i),
+                    range: "[0, 1000]",
+                    value: e as f64,
+                });
+            }
+        }
+        self.free_knots = counts.to_vec();
+        self.lay_out_knots();
+        self.check_arithmetic()?;
+        Ok(self)
+    }
+
+    /// Knot kinds in time order, `via_1, X, F.., via_2, F.., ..., F.., X, via_m`, and the
+    /// constants with the default free positions.
+    fn lay_out_knots(&mut self) {
+        let m = self.n_points;
+        let mut kinds = vec![KnotKind::Via(0), KnotKind::Extra];
+        let mut free = 0;
+        for (interval, &count) in self.free_knots.iter().enumerate() {
+            for _ in 0..count {
+                kinds.push(KnotKind::Free(free));
+                free += 1;
+            }
+            if interval + 2 < m {
+                kinds.push(KnotKind::Via(interval + 1));
+            }
+        }
+        kinds.extend([KnotKind::Extra, KnotKind::Via(m - 1)]);
+        self.free_knot_indices =
+            kinds.iter().enumerate().filter_map(|(k, kind)| matches!(kind, KnotKind::Free(_)).then_some(k)).collect();
+        self.knot_kinds = kinds;
+        let nj = self.n_joints;
+        let n = self.knot_kinds.len();
+        let mut constants = vec![0.0; n * nj];
+        let defaults = self.default_free_positions();
+        for (k, kind) in self.knot_kinds.iter().enumerate() {
+            for j in 0..nj {
+                constants[k * nj + j] = match *kind {
+                    KnotKind::Via(p) => self.waypoints[j * m + p],
+                    KnotKind::Extra if k == 1 => self.waypoints[j * m],
+                    KnotKind::Extra => self.waypoints[j * m + m - 1],
+                    KnotKind::Free(f) => defaults[f * nj + j],
+                };
+            }
+        }
+        let mut differences = vec![0.0; (n - 1) * nj];
+        knot_differences(nj, &constants, &mut differences);
+        self.knot_constants = constants;
+        self.knot_differences = differences;
+    }
+
+    /// Free positions on the straight line between the via-points around them, equally
+    /// spaced: `(n_free, N)` knot-major. A neutral start, inside any position limits.
+    pub fn default_free_positions(&self) -> Vec<f64> {
+        let (m, nj) = (self.n_points, self.n_joints);
+        let mut out = Vec::with_capacity(self.n_free() * nj);
+        for (interval, &count) in self.free_knots.iter().enumerate() {
+            for f in 0..count {
+                let fraction = (f + 1) as f64 / (count + 1) as f64;
+                for j in 0..nj {
+                    let (a, b) = (self.waypoints[j * m + interval], self.waypoints[j * m + interval + 1]);
+                    out.push(a + (b - a) * fraction);
+                }
+            }
+        }
+        out
+    }
+
+    /// Knot-major constants and differences of a candidate with free positions `free`
+    /// (`(n_free, N)`, knot-major) into `constants` and `differences` (`n_knots * N` and one
+    /// row less). Generic so that dual numbers carry derivatives along the positions.
+    pub fn fill_knots<T: Real>(&self, free: &[T], constants: &mut [T], differences: &mut [T]) {
+        let nj = self.n_joints;
+        for (c, &value) in constants.iter_mut().zip(&self.knot_constants) {
+            *c = T::from(value);
+        }
+        for (f, &k) in self.free_knot_indices.iter().enumerate() {
+            constants[k * nj..(k + 1) * nj].copy_from_slice(&free[f * nj..(f + 1) * nj]);
+        }
+        knot_differences(nj, constants, differences);
     }
 
     /// Adds joint position limits. Every via-point must lie within them.
@@ -200,13 +322,32 @@ impl Problem {
     pub fn n_points(&self) -> usize {
         self.n_points
     }
-    /// Knots of each joint's spline: the via-points plus the two extra knots.
+    /// Knots of each joint's spline: the via-points, the two extra knots, the free knots.
     pub fn n_knots(&self) -> usize {
-        self.n_points + 2
+        self.knot_kinds.len()
     }
-    /// Number of interval times, the decision variables.
+    /// Number of interval times.
     pub fn n_intervals(&self) -> usize {
-        self.n_points + 1
+        self.knot_kinds.len() - 1
+    }
+    /// Number of free knots (each has one position per joint).
+    pub fn n_free(&self) -> usize {
+        self.free_knot_indices.len()
+    }
+    /// Decision variables of a candidate: every interval time and every free position.
+    pub fn n_variables(&self) -> usize {
+        self.n_intervals() + self.n_free() * self.n_joints
+    }
+    /// Free knots per interval between consecutive via-points.
+    pub fn free_knots(&self) -> &[usize] {
+        &self.free_knots
+    }
+    pub fn knot_kinds(&self) -> &[KnotKind] {
+        &self.knot_kinds
+    }
+    /// Knot index of each free knot.
+    pub fn free_knot_indices(&self) -> &[usize] {
+        &self.free_knot_indices
     }
     pub fn joint_waypoints(&self, joint: usize) -> &[f64] {
         &self.waypoints[joint * self.n_points..(joint + 1) * self.n_points]
@@ -240,6 +381,24 @@ impl Problem {
     }
     pub fn objective(&self) -> Objective {
         self.objective
+    }
+
+    /// Checks that `free` are `n_free * N` finite free positions.
+    pub fn check_free_positions(&self, free: &[f64]) -> Result<()> {
+        let expected = self.n_free() * self.n_joints;
+        if free.len() != expected {
+            return Err(HstrajError::WrongLength {
+                quantity: "free_positions",
+                expected,
+                hint: " (number of free knots x number of joints)",
+                got: free.len(),
+            });
+        }
+        for (i, &q) in free.iter().enumerate() {
+            let index = Index::PointJoint { point: i / self.n_joints, joint: i % self.n_joints };
+            check_finite("free_positions", index, q)?;
+        }
+        Ok(())
     }
 
     /// Checks that the intervals are `n_intervals` positive finite numbers.
@@ -289,7 +448,7 @@ impl Problem {
     /// position extreme of the spline there is finite.
     fn probe(&self, h: &[f64]) -> (f64, bool) {
         let (n, nj) = (self.n_knots(), self.n_joints);
-        let mut system = SplineSystem::new(self.n_points);
+        let mut system = SplineSystem::new(n);
         let (mut positions, mut accelerations) = (vec![0.0; n * nj], vec![0.0; n * nj]);
         system.factor(h);
         system.solve(nj, self.knots(), h, &mut positions, &mut accelerations);

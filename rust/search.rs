@@ -76,17 +76,63 @@ impl Constraints {
     }
 }
 
-/// Shapes scaled to their best feasible duration (`Evaluator::rank`, `score`).
+/// How the search's variables beyond the intervals map to free positions: variable `x` in
+/// `[lower, upper]` is the position `low_j + (high_j - low_j) (x - lower) / (upper - lower)`
+/// of its joint j. The window is the joint's via-point range widened by a quarter of it on
+/// each side (optimal motions overshoot their via-points a little), cut to the position
+/// limits when there are any.
+#[derive(Debug, Clone)]
+pub struct PositionMap {
+    lower: f64,
+    span: f64,
+    windows: Vec<(f64, f64)>,
+    /// The positions of the last candidate, `(n_free, N)` knot-major (empty without free
+    /// knots, so that the paper's spline takes the problem's own tables).
+    free: Vec<f64>,
+}
+
+impl PositionMap {
+    pub fn new(problem: &Problem, (lower, upper): (f64, f64)) -> PositionMap {
+        let windows = (0..problem.n_joints())
+            .map(|j| {
+                let w = problem.joint_waypoints(j);
+                let (low, high) = w.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &q| (l.min(q), h.max(q)));
+                let margin = 0.25 * (high - low);
+                match problem.position_limits() {
+                    Some(limits) => ((low - margin).max(limits.lower[j]), (high + margin).min(limits.upper[j])),
+                    None => (low - margin, high + margin),
+                }
+            })
+            .collect();
+        PositionMap { lower, span: upper - lower, windows, free: vec![0.0; problem.n_free() * problem.n_joints()] }
+    }
+
+    /// The free positions of variables `x` (the part after the intervals).
+    #[inline]
+    pub fn map(&mut self, x: &[f64]) -> &[f64] {
+        let nj = self.windows.len();
+        for (i, (q, &v)) in self.free.iter_mut().zip(x).enumerate() {
+            let (low, high) = self.windows[i % nj];
+            *q = low + (high - low) * ((v - self.lower) / self.span);
+        }
+        &self.free
+    }
+}
+
+/// Shapes scaled to their best feasible duration (`Evaluator::rank`, `score`); with free
+/// knots, the free positions are variables too (scaling leaves them unchanged).
 #[derive(Debug, Clone)]
 pub struct TimeScaling<'a> {
     problem: &'a Problem,
     evaluator: Evaluator,
+    positions: PositionMap,
     evaluations: u64,
 }
 
 impl<'a> TimeScaling<'a> {
-    pub fn new(problem: &'a Problem) -> TimeScaling<'a> {
-        TimeScaling { problem, evaluator: Evaluator::new(problem), evaluations: 0 }
+    pub fn new(problem: &'a Problem, bounds: (f64, f64)) -> TimeScaling<'a> {
+        let positions = PositionMap::new(problem, bounds);
+        TimeScaling { problem, evaluator: Evaluator::new(problem), positions, evaluations: 0 }
     }
 }
 
@@ -94,21 +140,24 @@ impl Fitness for TimeScaling<'_> {
     type Score = Score;
 
     fn dimension(&self) -> usize {
-        self.problem.n_intervals()
+        self.problem.n_variables()
     }
     #[inline]
     fn rank(&mut self, x: &[f64]) -> Rank {
         self.evaluations += 1;
-        self.evaluator.rank(self.problem, x)
+        let (shape, rest) = x.split_at(self.problem.n_intervals());
+        self.evaluator.rank(self.problem, shape, self.positions.map(rest))
     }
     #[inline]
     fn rank_if_better(&mut self, x: &[f64], cutoff: &Rank) -> Option<Rank> {
         self.evaluations += 1;
-        self.evaluator.rank_if_better(self.problem, x, cutoff)
+        let (shape, rest) = x.split_at(self.problem.n_intervals());
+        self.evaluator.rank_if_better(self.problem, shape, self.positions.map(rest), cutoff)
     }
     fn score(&mut self, x: &[f64]) -> Score {
         self.evaluations += 1;
-        self.evaluator.score(self.problem, x)
+        let (shape, rest) = x.split_at(self.problem.n_intervals());
+        self.evaluator.score(self.problem, shape, self.positions.map(rest))
     }
     fn progress(score: &Score) -> f64 {
         score.total_time
@@ -123,13 +172,15 @@ impl Fitness for TimeScaling<'_> {
 pub struct Penalty<'a> {
     problem: &'a Problem,
     evaluator: Evaluator,
+    positions: PositionMap,
     weight: f64,
     evaluations: u64,
 }
 
 impl<'a> Penalty<'a> {
-    pub fn new(problem: &'a Problem, weight: f64) -> Penalty<'a> {
-        Penalty { problem, evaluator: Evaluator::new(problem), weight, evaluations: 0 }
+    pub fn new(problem: &'a Problem, bounds: (f64, f64), weight: f64) -> Penalty<'a> {
+        let positions = PositionMap::new(problem, bounds);
+        Penalty { problem, evaluator: Evaluator::new(problem), positions, weight, evaluations: 0 }
     }
 }
 
@@ -137,7 +188,7 @@ impl Fitness for Penalty<'_> {
     type Score = Score;
 
     fn dimension(&self) -> usize {
-        self.problem.n_intervals()
+        self.problem.n_variables()
     }
     fn rank(&mut self, x: &[f64]) -> Rank {
         let s = self.score(x);
@@ -146,11 +197,12 @@ impl Fitness for Penalty<'_> {
     fn score(&mut self, x: &[f64]) -> Score {
         self.evaluations += 1;
         let problem = self.problem;
-        let peaks = self.evaluator.peaks(problem, x);
+        let (h, rest) = x.split_at(problem.n_intervals());
+        let peaks = self.evaluator.peaks(problem, h, self.positions.map(rest));
         let (v, a, j) = peaks.limit_ratios(problem);
         let excess = (v - 1.0).max(0.0) + (a - 1.0).max(0.0) + (j - 1.0).max(0.0) + peaks.position_violation(problem);
-        let value = objective_at(problem, peaks, x) + self.weight * excess;
-        let total_time: f64 = x.iter().sum();
+        let value = objective_at(problem, peaks, h) + self.weight * excess;
+        let total_time: f64 = h.iter().sum();
         if value.is_finite() && peaks.all_finite_kinematics() {
             Score { scale: 1.0, total_time, objective: value, violation: 0.0 }
         } else {
@@ -170,6 +222,8 @@ impl Fitness for Penalty<'_> {
 pub struct SearchResult {
     /// The best intervals found (scaled to feasibility under time scaling).
     pub intervals: Vec<f64>,
+    /// Their free positions, `(n_free, N)` knot-major (empty without free knots).
+    pub free_positions: Vec<f64>,
     pub score: Score,
     pub iterations: u64,
     pub evaluations: u64,
@@ -180,7 +234,7 @@ pub struct SearchResult {
 }
 
 impl SearchResult {
-    fn from_run(run: SearchRun<Score>) -> Result<SearchResult> {
+    fn from_run(problem: &Problem, config: &HarmonyConfig, run: SearchRun<Score>) -> Result<SearchResult> {
         let score = run.score;
         if !(score.total_time.is_finite() && score.total_time > 0.0) {
             return Err(HstrajError::Overflow(format!(
@@ -188,9 +242,11 @@ impl SearchResult {
                 score.total_time
             )));
         }
+        let (shape, rest) = run.best.split_at(problem.n_intervals());
         Ok(SearchResult {
             // The penalty's scale is 1.0, which leaves its intervals exactly as they are.
-            intervals: run.best.iter().map(|&d| d * score.scale).collect(),
+            intervals: shape.iter().map(|&d| d * score.scale).collect(),
+            free_positions: PositionMap::new(problem, (config.lower, config.upper)).map(rest).to_vec(),
             score,
             iterations: run.iterations,
             evaluations: run.evaluations,
@@ -208,13 +264,14 @@ pub fn harmony_search(
     constraints: Constraints,
     control: &Control,
 ) -> Result<SearchResult> {
+    let bounds = (config.lower, config.upper);
     let run = match constraints {
-        Constraints::TimeScaling => harmony::harmony_search(&mut TimeScaling::new(problem), config, control)?,
+        Constraints::TimeScaling => harmony::harmony_search(&mut TimeScaling::new(problem, bounds), config, control)?,
         Constraints::Penalty { weight } => {
-            harmony::harmony_search(&mut Penalty::new(problem, weight), config, control)?
+            harmony::harmony_search(&mut Penalty::new(problem, bounds, weight), config, control)?
         }
     };
-    SearchResult::from_run(run)
+    SearchResult::from_run(problem, config, run)
 }
 
 /// `runs` independent searches in parallel (see `harmony::harmony_search_runs`), in run order.
@@ -225,11 +282,14 @@ pub fn harmony_search_runs(
     runs: usize,
     control: &Control,
 ) -> Result<Vec<SearchResult>> {
+    let bounds = (config.lower, config.upper);
     let runs = match constraints {
-        Constraints::TimeScaling => harmony::harmony_search_runs(|| TimeScaling::new(problem), config, runs, control)?,
+        Constraints::TimeScaling => {
+            harmony::harmony_search_runs(|| TimeScaling::new(problem, bounds), config, runs, control)?
+        }
         Constraints::Penalty { weight } => {
-            harmony::harmony_search_runs(|| Penalty::new(problem, weight), config, runs, control)?
+            harmony::harmony_search_runs(|| Penalty::new(problem, bounds, weight), config, runs, control)?
         }
     };
-    runs.into_iter().map(SearchResult::from_run).collect()
+    runs.into_iter().map(|run| SearchResult::from_run(problem, config, run)).collect()
 }

@@ -1,42 +1,28 @@
 //! The clamped cubic spline of one joint through its via-points, with the two extra knots of
 //! the spec, solved as a tridiagonal system in the interior knot accelerations.
 //!
-//! Knots are 0-based here: `0..n` with `n = m + 2`. Knot 1 and knot `n - 2` are the extra
-//! knots; the others carry the via-points in order. Their positions are
-//! `q[k] = c[k] + g[k] * a[k]`, where `c[k]` is a via-point (for the extra knots, the
+//! Knots are 0-based here: `0..n` (`n = m + 2` for the paper's spline, more with free
+//! knots). Knot 1 and knot `n - 2` are the extra knots; the others carry given positions (the
+//! via-points and, with free knots, the free positions) in order. Their positions are
+//! `q[k] = c[k] + g[k] * a[k]`, where `c[k]` is the given position (for the extra knots, the
 //! neighbouring end point) and `g[k]` is zero except at the extra knots, where the zero end
 //! velocity gives `g[1] = h[0]^2 / 6` and `g[n-2] = h[n-2]^2 / 6`. Substituting this into the
 //! velocity-continuity equations at knots `1..n-1` keeps the system tridiagonal, and its
 //! matrix depends on the intervals only, so one factorisation serves every joint.
-
 //!
-//! A leaf kernel: it sees slices (the knot-major constant parts of the knot positions and
-//! their differences, see `knot_constants`), not the `Problem` they come from.
+//! A leaf kernel: it sees slices (the knot-major constants `c` and their differences), not
+//! the `Problem` they come from. Generic over the number type, constants included, so that
+//! dual numbers carry derivatives along the intervals and along the free positions.
 
 use crate::real::Real;
 
-/// Which via-point gives the constant part `c[k]` of knot k's position (the extra knots
-/// take the neighbouring end point's).
+/// The differences `c[k + 1] - c[k]` of knot-major constants (`n_knots * N` in, one row less
+/// out): the right-hand side of the spline system is made of these.
 #[inline]
-fn via_index(knot: usize, n_points: usize) -> usize {
-    knot.saturating_sub(1).min(n_points - 1)
-}
-
-/// The constant parts `c[k * N + j]` of the knot positions (knot-major) from joint-major
-/// via-points (`waypoints[j * m + k]`), and their differences `c[k + 1] - c[k]`: the
-/// right-hand side of the spline system is made of these, and they do not depend on the
-/// intervals.
-pub fn knot_constants(waypoints: &[f64], n_joints: usize) -> (Vec<f64>, Vec<f64>) {
-    let n_points = waypoints.len() / n_joints;
-    let n_knots = n_points + 2;
-    let mut constants = vec![0.0; n_knots * n_joints];
-    for k in 0..n_knots {
-        for j in 0..n_joints {
-            constants[k * n_joints + j] = waypoints[j * n_points + via_index(k, n_points)];
-        }
+pub fn knot_differences<T: Real>(n_joints: usize, constants: &[T], differences: &mut [T]) {
+    for (d, (&next, &here)) in differences.iter_mut().zip(constants[n_joints..].iter().zip(constants)) {
+        *d = next - here;
     }
-    let differences = (0..(n_knots - 1) * n_joints).map(|i| constants[i + n_joints] - constants[i]).collect();
-    (constants, differences)
 }
 
 /// Factorised tridiagonal system for one set of intervals, and its scratch buffers.
@@ -56,7 +42,9 @@ pub struct SplineSystem<T: Real = f64> {
 }
 
 impl<T: Real> SplineSystem<T> {
-    pub fn new(n_points: usize) -> SplineSystem<T> {
+    /// For `n_knots` knots (`n_knots - 2` unknown accelerations, `n_knots - 1` intervals).
+    pub fn new(n_knots: usize) -> SplineSystem<T> {
+        let n_points = n_knots - 2;
         let unknowns = n_points; // a[1] .. a[n-2]
         let zeros = |len| vec![T::from(0.0); len];
         SplineSystem {
@@ -134,12 +122,12 @@ impl<T: Real> SplineSystem<T> {
     /// loop: the joints' recurrences are independent, and running them side by side lets the
     /// CPU overlap (and vectorise) what would otherwise be one serial chain per joint
     /// (BENCHMARKS.md, profile-driven history).
-    /// `factor` must have been called with the same `h`; `constants` and `differences` are
-    /// those of `knot_constants`.
+    /// `factor` must have been called with the same `h`; `constants` are the knot-major
+    /// constant parts of the knot positions and `differences` theirs (`knot_differences`).
     pub fn solve(
         &self,
         n_joints: usize,
-        (constants, differences): (&[f64], &[f64]),
+        (constants, differences): (&[T], &[T]),
         h: &[T],
         positions: &mut [T],
         accelerations: &mut [T],
@@ -149,8 +137,8 @@ impl<T: Real> SplineSystem<T> {
     }
 
     /// The knot accelerations alone (what acceleration and jerk peaks need), knot-major.
-    /// `differences` are `c[k + 1] - c[k]`, knot-major (`knot_constants`).
-    pub fn solve_accelerations(&self, n_joints: usize, differences: &[f64], accelerations: &mut [T]) {
+    /// `differences` are `c[k + 1] - c[k]`, knot-major (`knot_differences`).
+    pub fn solve_accelerations(&self, n_joints: usize, differences: &[T], accelerations: &mut [T]) {
         let nj = n_joints;
         let m = self.n_points;
         let n = m + 2;
@@ -174,7 +162,7 @@ impl<T: Real> SplineSystem<T> {
             let (il, ir) = (six * inv[0], six * inv[1]);
             for (((out, &p), &l), &r) in row.iter_mut().zip(previous).zip(left).zip(right) {
                 // f is zero in row 0, whose previous row is a[0] = 0.
-                *out = T::from(r) * ir - T::from(l) * il - f * p;
+                *out = r * ir - l * il - f * p;
             }
             previous = row;
         }
@@ -194,12 +182,12 @@ impl<T: Real> SplineSystem<T> {
 
 /// Knot positions from the knot accelerations: the via-points, and the two extra knots
 /// `q[1] = q[0] + h[0]^2 a[1] / 6` and `q[n-2] = q[n-1] + h[n-2]^2 a[n-2] / 6` (zero end
-/// velocity). Knot-major, like the accelerations; `constants` from `knot_constants`.
-pub fn knot_positions<T: Real>(n_joints: usize, constants: &[f64], h: &[T], accelerations: &[T], positions: &mut [T]) {
+/// velocity). Knot-major, like the accelerations and the constants.
+pub fn knot_positions<T: Real>(n_joints: usize, constants: &[T], h: &[T], accelerations: &[T], positions: &mut [T]) {
     let nj = n_joints;
     let n = h.len() + 1;
     for (q, &c) in positions.iter_mut().zip(constants) {
-        *q = T::from(c);
+        *q = c;
     }
     let six = T::from(6.0);
     let (g_first, g_last) = (h[0] * h[0] / six, h[n - 2] * h[n - 2] / six);

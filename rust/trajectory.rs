@@ -29,13 +29,23 @@ pub struct JointState {
 }
 
 impl Trajectory {
-    pub fn new(problem: &Problem, intervals: &[f64]) -> Result<Trajectory> {
+    /// The motion at `intervals` with free positions `free` (`(n_free, N)` knot-major; `&[]`
+    /// for the paper's spline, or for the default free positions).
+    pub fn new(problem: &Problem, intervals: &[f64], free: &[f64]) -> Result<Trajectory> {
         problem.check_intervals(intervals)?;
         let (n, nj) = (problem.n_knots(), problem.n_joints());
-        let mut system = SplineSystem::new(problem.n_points());
+        let (mut constants, mut differences) = (vec![0.0; n * nj], vec![0.0; (n - 1) * nj]);
+        if free.is_empty() {
+            constants.copy_from_slice(problem.knots().0);
+            differences.copy_from_slice(problem.knots().1);
+        } else {
+            problem.check_free_positions(free)?;
+            problem.fill_knots(free, &mut constants, &mut differences);
+        }
+        let mut system = SplineSystem::new(n);
         system.factor(intervals);
         let (mut positions, mut accelerations) = (vec![0.0; n * nj], vec![0.0; n * nj]);
-        system.solve(nj, problem.knots(), intervals, &mut positions, &mut accelerations);
+        system.solve(nj, (&constants, &differences), intervals, &mut positions, &mut accelerations);
         if positions.iter().chain(&accelerations).any(|v| !v.is_finite()) {
             return Err(HstrajError::Overflow("the spline at these intervals leaves the range of f64".into()));
         }
@@ -61,7 +71,8 @@ impl Trajectory {
     pub fn knot_times(&self) -> &[f64] {
         &self.knot_times
     }
-    /// Knot positions, knot-major `(n_knots, N)` (the extra knots are rows 1 and n - 2).
+    /// Knot positions, knot-major `(n_knots, N)`: every knot in time order (the extra knots
+    /// are rows 1 and n - 2; `Problem::knot_kinds` says which row is which).
     pub fn knot_positions(&self) -> &[f64] {
         &self.positions
     }

@@ -63,8 +63,8 @@ fn candidate_evaluation_does_not_allocate() {
     let shape = [0.3, 0.7, 1.0, 0.6, 0.3];
     let count = allocations_of(|| {
         for _ in 0..1000 {
-            std::hint::black_box(evaluator.rank(&problem, &shape));
-            std::hint::black_box(evaluator.score(&problem, &shape));
+            std::hint::black_box(evaluator.rank(&problem, &shape, &[]));
+            std::hint::black_box(evaluator.score(&problem, &shape, &[]));
         }
     });
     assert_eq!(count, 0);

@@ -16,6 +16,6 @@ fn underflowing_peaks_do_not_make_a_zero_duration() {
     .unwrap();
     let h = [1.2682207114004776e59, 3.5524472805663705e59, 1.1380139572794514e-85];
     let mut evaluator = Evaluator::new(&problem);
-    assert_eq!(evaluator.score(&problem, &h), Score::WORST);
-    assert!(!evaluator.rank(&problem, &h).key.is_finite());
+    assert_eq!(evaluator.score(&problem, &h, &[]), Score::WORST);
+    assert!(!evaluator.rank(&problem, &h, &[]).key.is_finite());
 }

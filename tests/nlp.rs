@@ -30,12 +30,12 @@ fn constraints_are_nonnegative_exactly_when_the_limits_hold() {
         let mut constraints = NlpEvaluator::new(&problem);
         let mut evaluator = Evaluator::new(&problem);
         let mut g = vec![0.0; constraint_count(&problem)];
-        let scale = evaluator.score(&problem, &h).scale;
+        let scale = evaluator.score(&problem, &h, &[]).scale;
         for factor in [0.97, 1.0, 1.03] {
             let x: Vec<f64> = h.iter().map(|v| v * scale * factor).collect();
             constraints.values(&problem, &x, &mut g);
             let lowest = g.iter().cloned().fold(f64::INFINITY, f64::min);
-            let peaks = evaluator.peaks_with_positions(&problem, &x).clone();
+            let peaks = evaluator.peaks_with_positions(&problem, &x, &[]).clone();
             let (v, a, j) = peaks.limit_ratios(&problem);
             // The smallest entry is 1 - the worst kinematic ratio, or the smallest distance
             // inside the position limits relative to the joint's range.
@@ -120,15 +120,15 @@ fn objective_gradient_agrees_with_central_differences() {
         let mut gradient = vec![0.0; h.len()];
         let value = NlpEvaluator::new(&problem).objective_and_gradient(&problem, &h, &mut gradient);
         // Two formulas for the jerk integral (the peak pass and the NLP's): equal to rounding.
-        let reference = objective_at(&problem, &evaluator.peaks(&problem, &h).clone(), &h);
+        let reference = objective_at(&problem, &evaluator.peaks(&problem, &h, &[]).clone(), &h);
         assert!((value - reference).abs() <= 1e-13 * reference, "{value} vs {reference}");
         for k in 0..h.len() {
             let step = 1e-5 * h[k];
             let mut x = h.clone();
             x[k] = h[k] + step;
-            let plus = objective_at(&problem, &evaluator.peaks(&problem, &x).clone(), &x);
+            let plus = objective_at(&problem, &evaluator.peaks(&problem, &x, &[]).clone(), &x);
             x[k] = h[k] - step;
-            let minus = objective_at(&problem, &evaluator.peaks(&problem, &x).clone(), &x);
+            let minus = objective_at(&problem, &evaluator.peaks(&problem, &x, &[]).clone(), &x);
             let central = (plus - minus) / (2.0 * step);
             assert!(
                 (central - gradient[k]).abs() <= 1e-6 * (1.0 + gradient[k].abs()),

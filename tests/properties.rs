@@ -33,7 +33,7 @@ proptest! {
 
     #[test]
     fn spline_interpolates_is_clamped_and_continuous((problem, h) in problems()) {
-        let tr = Trajectory::new(&problem, &h).unwrap();
+        let tr = Trajectory::new(&problem, &h, &[]).unwrap();
         let n = problem.n_knots();
         let via_knots: Vec<usize> = std::iter::once(0).chain(2..n - 2).chain(std::iter::once(n - 1)).collect();
         for j in 0..problem.n_joints() {
@@ -67,9 +67,9 @@ proptest! {
     #[test]
     fn exact_peaks_match_dense_sampling_and_scale((problem, h) in problems(), s in 0.2f64..5.0) {
         let mut evaluator = Evaluator::new(&problem);
-        let peaks = evaluator.peaks(&problem, &h).clone();
+        let peaks = evaluator.peaks(&problem, &h, &[]).clone();
         let scaled: Vec<f64> = h.iter().map(|x| x * s).collect();
-        let peaks_scaled = evaluator.peaks(&problem, &scaled).clone();
+        let peaks_scaled = evaluator.peaks(&problem, &scaled, &[]).clone();
         for j in 0..problem.n_joints() {
             let sampled = sampled_peaks(&problem, j, &h, 400);
             let exact = [peaks.joints[j].velocity, peaks.joints[j].acceleration, peaks.joints[j].jerk];
@@ -89,7 +89,7 @@ proptest! {
         let config = HarmonyConfig { iterations: 1_000, seed, ..HarmonyConfig::default() };
         let r = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
         let mut evaluator = Evaluator::new(&problem);
-        let (v, a, j) = evaluator.peaks(&problem, &r.intervals).limit_ratios(&problem);
+        let (v, a, j) = evaluator.peaks(&problem, &r.intervals, &[]).limit_ratios(&problem);
         prop_assert!(v.max(a).max(j) <= 1.0 + 1e-12);
         for joint in 0..problem.n_joints() {
             let sampled = sampled_peaks(&problem, joint, &r.intervals, 200);

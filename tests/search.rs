@@ -17,7 +17,7 @@ fn paper_problem_is_solved_feasibly_below_the_papers_time() {
         let total: f64 = result.intervals.iter().sum();
         assert!(total < PAPER_HS_200K, "seed {seed}: {total}");
         assert!((total - result.score.total_time).abs() < 1e-12);
-        let peaks = Evaluator::new(&problem).peaks(&problem, &result.intervals).clone();
+        let peaks = Evaluator::new(&problem).peaks(&problem, &result.intervals, &[]).clone();
         let (v, a, j) = peaks.limit_ratios(&problem);
         assert!(v.max(a).max(j) <= 1.0 + 1e-12, "seed {seed}: limit ratio {}", v.max(a).max(j));
         assert_eq!(result.iterations, 200_000);
@@ -51,7 +51,7 @@ fn the_result_is_the_best_member_whatever_the_memory_size() {
                 r.score.total_time
             );
             assert!((r.history.last().unwrap().1 - total).abs() <= 1e-12 * total);
-            let peaks = Evaluator::new(&problem).peaks(&problem, &r.intervals).clone();
+            let peaks = Evaluator::new(&problem).peaks(&problem, &r.intervals, &[]).clone();
             let (v, a, j) = peaks.limit_ratios(&problem);
             assert!((v.max(a).max(j) - 1.0).abs() < 1e-12, "{variant:?} hms {hms}: ratio {}", v.max(a).max(j));
         }
@@ -79,7 +79,7 @@ fn a_stop_request_ends_the_run_with_its_best_point() {
     assert_eq!(r.termination, Termination::Interrupted);
     // Stopped at the first poll, with a feasible best point of the initial memory.
     assert_eq!(r.iterations, 1024);
-    let peaks = Evaluator::new(&problem).peaks(&problem, &r.intervals).clone();
+    let peaks = Evaluator::new(&problem).peaks(&problem, &r.intervals, &[]).clone();
     assert!(peaks.feasible(&problem), "violation {}", peaks.max_violation(&problem));
     assert!((r.intervals.iter().sum::<f64>() - r.score.total_time).abs() < 1e-12);
 }

@@ -26,7 +26,7 @@ fn cases() -> Vec<(hstraj::Problem, Vec<f64>)> {
 #[test]
 fn passes_through_every_via_point() {
     for (problem, h) in cases() {
-        let tr = Trajectory::new(&problem, &h).unwrap();
+        let tr = Trajectory::new(&problem, &h, &[]).unwrap();
         let n = problem.n_knots();
         let via_knots: Vec<usize> = std::iter::once(0).chain(2..n - 2).chain(std::iter::once(n - 1)).collect();
         for j in 0..problem.n_joints() {
@@ -41,7 +41,7 @@ fn passes_through_every_via_point() {
 #[test]
 fn velocity_and_acceleration_are_zero_at_both_ends() {
     for (problem, h) in cases() {
-        let tr = Trajectory::new(&problem, &h).unwrap();
+        let tr = Trajectory::new(&problem, &h, &[]).unwrap();
         for j in 0..problem.n_joints() {
             for t in [0.0, tr.duration()] {
                 let s = tr.state(j, t).unwrap();
@@ -56,7 +56,7 @@ fn velocity_and_acceleration_are_zero_at_both_ends() {
 #[test]
 fn position_velocity_acceleration_continuous_at_knots() {
     for (problem, h) in cases() {
-        let tr = Trajectory::new(&problem, &h).unwrap();
+        let tr = Trajectory::new(&problem, &h, &[]).unwrap();
         for j in 0..problem.n_joints() {
             for k in 1..problem.n_knots() - 1 {
                 let t = tr.knot_times()[k];
@@ -82,7 +82,7 @@ fn position_velocity_acceleration_continuous_at_knots() {
 #[test]
 fn agrees_with_the_dense_formulation() {
     for (problem, h) in cases() {
-        let tr = Trajectory::new(&problem, &h).unwrap();
+        let tr = Trajectory::new(&problem, &h, &[]).unwrap();
         for j in 0..problem.n_joints() {
             let pieces = dense_spline(&problem, j, &h);
             for (i, c) in pieces.iter().enumerate() {
@@ -105,7 +105,7 @@ fn agrees_with_the_dense_formulation() {
 fn exact_peaks_match_dense_sampling() {
     for (problem, h) in cases() {
         let mut evaluator = Evaluator::new(&problem);
-        let peaks = evaluator.peaks(&problem, &h).clone();
+        let peaks = evaluator.peaks(&problem, &h, &[]).clone();
         for j in 0..problem.n_joints() {
             let sampled = sampled_peaks(&problem, j, &h, 4000);
             let exact = [peaks.joints[j].velocity, peaks.joints[j].acceleration, peaks.joints[j].jerk];
@@ -132,7 +132,7 @@ fn exact_peaks_match_dense_sampling() {
 fn sampled_derivatives_match_finite_differences() {
     let problem = paper_problem();
     let h = [0.7, 2.1, 3.0, 1.8, 0.9];
-    let tr = Trajectory::new(&problem, &h).unwrap();
+    let tr = Trajectory::new(&problem, &h, &[]).unwrap();
     let d = 1e-5;
     for j in 0..6 {
         for s in 1..200 {
@@ -148,12 +148,12 @@ fn sampled_derivatives_match_finite_differences() {
 fn time_scaling_law() {
     for (problem, h) in cases() {
         let mut evaluator = Evaluator::new(&problem);
-        let base = evaluator.peaks(&problem, &h).clone();
-        let base_knots = Trajectory::new(&problem, &h).unwrap();
+        let base = evaluator.peaks(&problem, &h, &[]).clone();
+        let base_knots = Trajectory::new(&problem, &h, &[]).unwrap();
         for s in [0.37, 2.5] {
             let scaled: Vec<f64> = h.iter().map(|x| x * s).collect();
-            let peaks = evaluator.peaks(&problem, &scaled).clone();
-            let tr = Trajectory::new(&problem, &scaled).unwrap();
+            let peaks = evaluator.peaks(&problem, &scaled, &[]).clone();
+            let tr = Trajectory::new(&problem, &scaled, &[]).unwrap();
             for j in 0..problem.n_joints() {
                 let (b, p) = (base.joints[j], peaks.joints[j]);
                 assert!(close(p.velocity, b.velocity / s, 1e-10));
@@ -172,9 +172,9 @@ fn time_scaling_law() {
 fn scaled_shape_is_exactly_at_the_limits() {
     for (problem, h) in cases() {
         let mut evaluator = Evaluator::new(&problem);
-        let score = evaluator.score(&problem, &h);
+        let score = evaluator.score(&problem, &h, &[]);
         let scaled: Vec<f64> = h.iter().map(|x| x * score.scale).collect();
-        let peaks = evaluator.peaks(&problem, &scaled).clone();
+        let peaks = evaluator.peaks(&problem, &scaled, &[]).clone();
         let (v, a, j) = peaks.limit_ratios(&problem);
         let worst = v.max(a).max(j);
         assert!(close(worst, 1.0, 1e-12), "worst ratio {worst}");
@@ -190,7 +190,7 @@ fn long_splines_whose_minors_leave_the_f64_range_still_agree_with_the_dense_form
     for interval in [1e-3, 50.0] {
         let (problem, _) = common::random_problem(77, 2, 150);
         let h: Vec<f64> = (0..problem.n_intervals()).map(|i| interval * (1.0 + 0.3 * ((i % 5) as f64))).collect();
-        let tr = Trajectory::new(&problem, &h).unwrap();
+        let tr = Trajectory::new(&problem, &h, &[]).unwrap();
         for j in 0..problem.n_joints() {
             let pieces = dense_spline(&problem, j, &h);
             for (i, c) in pieces.iter().enumerate().step_by(7) {

@@ -18,7 +18,7 @@ def hs_result():
 
 def test_result_has_scipy_fields(hs_result):
     r = hs_result
-    assert r.x is r.intervals and r.x.shape == (5,)
+    assert np.array_equal(r.x, r.intervals) and r.x.shape == (5,) and r.free_positions.shape == (0, 6)
     assert r.fun == pytest.approx(6 * r.total_time)  # minimum time: N * T
     assert r.status is hstraj.Status.COMPLETED and r.success
     assert r.message == "Harmony Search used its iteration budget"

@@ -42,7 +42,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     }
     let mut evaluator = Evaluator::new(&problem);
-    let score = evaluator.score(&problem, &intervals);
+    let score = evaluator.score(&problem, &intervals, &[]);
     assert!(score.total_time.is_nan() == false, "NaN total time");
     if score.total_time.is_finite() {
         assert!(
@@ -50,8 +50,8 @@ fuzz_target!(|data: &[u8]| {
             "{score:?} rows {rows:?} limits {limits:?} h {intervals:?}"
         );
     }
-    let _ = evaluator.peaks_with_positions(&problem, &intervals).all_finite();
-    if let Ok(trajectory) = Trajectory::new(&problem, &intervals) {
+    let _ = evaluator.peaks_with_positions(&problem, &intervals, &[]).all_finite();
+    if let Ok(trajectory) = Trajectory::new(&problem, &intervals, &[]) {
         for k in 0..=4 {
             let t = trajectory.duration() * k as f64 / 4.0;
             for j in 0..problem.n_joints() {

@@ -9,7 +9,8 @@ import numpy as np
 
 from . import _core
 from ._core import Evaluation, Score
-from ._validate import as_float, as_float_array, as_joint_vector
+from ._errors import wrong_type
+from ._validate import as_float, as_float_array, as_int, as_joint_vector
 
 if TYPE_CHECKING:
     from ._trajectory import Trajectory
@@ -33,6 +34,12 @@ class Problem:
     time_weight, jerk_weight : float
         Weights of the objective ``k_T * N * T + k_J * sum_j integral(jerk_j^2)``.
         The default (1, 0) is minimum time.
+    free_knots : int or sequence of int
+        Free knots in each interval between two consecutive via-points: their times and
+        positions (per joint) become decision variables, which allows shorter motions. An
+        int applies to every interval; a sequence gives one count per interval (m - 1 of
+        them). 0, the default, is the paper's spline. The knots are, in time order,
+        ``via_1, extra, free.., via_2, free.., ..., free.., extra, via_m``.
 
     Raises `InvalidArgumentError` (a `ValueError`) for a bad value, naming the quantity, the
     joint and the value; `InfeasibleProblemError` when no motion exists (no joint moves, a
@@ -51,9 +58,16 @@ class Problem:
         max_position=None,
         time_weight: float = 1.0,
         jerk_weight: float = 0.0,
+        free_knots=0,
     ) -> None:
         points = as_float_array("waypoints", waypoints, 2)
         n = points.shape[1]
+        if isinstance(free_knots, (str, bytes)) or np.ndim(free_knots) not in (0, 1):
+            raise wrong_type(f"free_knots must be an int or a sequence of ints, got {free_knots!r}", "free_knots")
+        if np.ndim(free_knots) == 0:
+            counts = [as_int("free_knots", free_knots)] * max(points.shape[0] - 1, 0)
+        else:
+            counts = [as_int("free_knots", e) for e in free_knots]
 
         def optional(name, value):
             return None if value is None else as_joint_vector(name, value, n)
@@ -67,6 +81,7 @@ class Problem:
             optional("max_position", max_position),
             as_float("time_weight", time_weight),
             as_float("jerk_weight", jerk_weight),
+            counts if any(counts) or np.ndim(free_knots) == 1 else None,
         )
         # The core's validated copies, read once (read-only arrays).
         core = self._core
@@ -89,7 +104,38 @@ class Problem:
 
     @property
     def n_intervals(self) -> int:
-        return self.n_points + 1
+        """Interval times between consecutive knots (``n_knots - 1``)."""
+        return self._core.n_intervals
+
+    @property
+    def n_knots(self) -> int:
+        return self._core.n_intervals + 1
+
+    @property
+    def free_knots(self) -> tuple:
+        """Free knots in each interval between consecutive via-points."""
+        return tuple(self._core.free_knots)
+
+    @property
+    def n_free(self) -> int:
+        """Number of free knots (each has one position per joint)."""
+        return self._core.n_free
+
+    @property
+    def n_variables(self) -> int:
+        """Decision variables: every interval time, then every free position."""
+        return self._core.n_variables
+
+    @property
+    def knot_kinds(self) -> np.ndarray:
+        """(n_knots,) ``"via"``, ``"extra"`` or ``"free"`` for each knot, in time order."""
+        return np.array(self._core.knot_kinds, dtype=object)
+
+    @property
+    def default_free_positions(self) -> np.ndarray:
+        """(n_free, N) free positions on the straight line between the via-points around
+        them, equally spaced: what `evaluate` and `trajectory` use when given none."""
+        return self._core.default_free_positions
 
     @property
     def waypoints(self) -> np.ndarray:
@@ -127,21 +173,36 @@ class Problem:
     def _intervals(self, intervals, name: str = "intervals") -> np.ndarray:
         return as_float_array(name, intervals, 1)
 
-    def evaluate(self, intervals) -> Evaluation:
-        """Exact peaks, objective and feasibility of the motion with these interval times."""
-        return self._core.evaluate(self._intervals(intervals))
+    def _free(self, free_positions) -> Optional[np.ndarray]:
+        """`free_positions` as a (n_free, N) array, or None (the defaults)."""
+        if free_positions is None:
+            return None
+        return np.ascontiguousarray(as_float_array("free_positions", free_positions, 2))
 
-    def objective(self, intervals) -> float:
+    def variables(self, intervals, free_positions=None) -> np.ndarray:
+        """The decision vector ``[intervals, free_positions.ravel()]`` (`n_variables` long)."""
+        h = self._intervals(intervals)
+        self._core.check_intervals(h)
+        free = self._free(free_positions)
+        free = self.default_free_positions if free is None else free
+        return np.concatenate([h, free.ravel()])
+
+    def evaluate(self, intervals, free_positions=None) -> Evaluation:
+        """Exact peaks, objective and feasibility of the motion with these interval times
+        (and free positions, (n_free, N); by default `default_free_positions`)."""
+        return self._core.evaluate(self._intervals(intervals), self._free(free_positions))
+
+    def objective(self, intervals, free_positions=None) -> float:
         """``k_T N sum(h) + k_J sum_j integral(jerk_j^2)`` at these intervals (not rescaled)."""
-        return self._core.objective(self._intervals(intervals))
+        return self._core.objective(self.variables(intervals, free_positions))
 
-    def trajectory(self, intervals) -> "Trajectory":
-        """The spline motion with these interval times (a `Trajectory`)."""
+    def trajectory(self, intervals, free_positions=None) -> "Trajectory":
+        """The spline motion with these interval times (and free positions)."""
         from ._trajectory import Trajectory
 
-        return Trajectory(self, self._intervals(intervals))
+        return Trajectory(self, self._intervals(intervals), free_positions)
 
-    def scale_to_limits(self, shape) -> np.ndarray:
+    def scale_to_limits(self, shape, free_positions=None) -> np.ndarray:
         """The intervals ``s * shape`` with the best scale s, in closed form.
 
         For minimum time (``jerk_weight = 0``) s is the smallest feasible scale: the motion
@@ -150,12 +211,12 @@ class Problem:
         smoother is then better).
         """
         d = self._intervals(shape, "shape")
-        return d * self._core.score(d).scale
+        return d * self._core.score(d, self._free(free_positions)).scale
 
-    def score(self, shape) -> Score:
+    def score(self, shape, free_positions=None) -> Score:
         """`shape` scaled to its best scale (see `scale_to_limits`): scale, total time,
-        objective and position-limit violation."""
-        return self._core.score(self._intervals(shape, "shape"))
+        objective and position-limit violation. Free positions do not scale."""
+        return self._core.score(self._intervals(shape, "shape"), self._free(free_positions))
 
     # -- Python protocol ---------------------------------------------------------------
     def _arguments(self) -> dict:
@@ -168,7 +229,12 @@ class Problem:
             max_position=self._max_position,
             time_weight=self.time_weight,
             jerk_weight=self.jerk_weight,
+            free_knots=list(self.free_knots),
         )
+
+    def with_free_knots(self, free_knots) -> "Problem":
+        """The same via-points and limits with other free-knot counts."""
+        return Problem(**{**self._arguments(), "free_knots": free_knots})
 
     def __reduce__(self):
         return (_rebuild_problem, (self._arguments(),))
@@ -190,6 +256,9 @@ class Problem:
             extra += ", position limits"
         if self.jerk_weight != 0.0:
             extra += f", time_weight={self.time_weight:g}, jerk_weight={self.jerk_weight:g}"
+        if self.n_free:
+            counts = set(self.free_knots)
+            extra += f", free_knots={counts.pop() if len(counts) == 1 else list(self.free_knots)}"
         return f"Problem(n_joints={self.n_joints}, n_points={self.n_points}{extra})"
 
 

@@ -64,8 +64,9 @@ class Result:
     ----------
     problem : Problem
         The problem solved.
-    x : ndarray (m + 1,)
-        The solution: the interval times between consecutive knots (s). Also `intervals`.
+    x : ndarray (n_variables,)
+        The solution: the interval times between consecutive knots (s), then (with free
+        knots) the free positions, row by row. `intervals` and `free_positions` are views.
     method : str
         ``"hs"``, ``"sqp"`` or ``"hybrid"``.
     status : Status
@@ -126,8 +127,13 @@ class Result:
     # -- derived -----------------------------------------------------------------------
     @property
     def intervals(self) -> np.ndarray:
-        """The interval times (the same array as `x`)."""
-        return self.x
+        """(n_knots - 1,) the interval times (the start of `x`)."""
+        return self.x[: self.problem.n_intervals]
+
+    @property
+    def free_positions(self) -> np.ndarray:
+        """(n_free, N) the free knots' positions (the rest of `x`; empty without free knots)."""
+        return self.x[self.problem.n_intervals :].reshape(self.problem.n_free, self.problem.n_joints)
 
     @property
     def iterations(self) -> int:
@@ -136,12 +142,12 @@ class Result:
 
     @property
     def total_time(self) -> float:
-        return float(np.sum(self.x))
+        return float(np.sum(self.intervals))
 
     @cached_property
     def evaluation(self) -> Evaluation:
         """Exact peaks of the result."""
-        return self.problem.evaluate(self.x)
+        return self.problem.evaluate(self.intervals, self.free_positions)
 
     @property
     def fun(self) -> float:
@@ -170,7 +176,7 @@ class Result:
 
     @cached_property
     def trajectory(self) -> Trajectory:
-        return self.problem.trajectory(self.x)
+        return self.problem.trajectory(self.intervals, self.free_positions)
 
     def plot(self, path=None, *, units: str = "deg"):
         """The trajectory figure (see `Trajectory.plot`)."""
@@ -188,7 +194,8 @@ class Result:
 
     def _json_state(self, with_problem: bool = True) -> dict:
         state = {
-            "intervals": self.x.tolist(),
+            "intervals": self.intervals.tolist(),
+            "free_positions": self.free_positions.tolist(),
             "method": self.method,
             "status": self.status.value,
             "message": self.message,
@@ -248,9 +255,10 @@ class Result:
 
     @classmethod
     def _from_state(cls, problem: Problem, data: dict) -> "Result":
+        free = np.array(data.get("free_positions", []), dtype=np.float64).ravel()
         return cls(
             problem,
-            data["intervals"],
+            np.concatenate([np.array(data["intervals"], dtype=np.float64), free]),
             method=data["method"],
             # Version 1 had neither status nor message nor nfev; its runs had completed.
             status=data.get("status", Status.COMPLETED),
@@ -299,11 +307,11 @@ class Result:
         return (_rebuild_result, (self.problem, np.array(self.x), fields))
 
     def __repr__(self) -> str:
-        intervals = ", ".join(f"{h:.6g}" for h in self.x)
+        intervals = ", ".join(f"{h:.6g}" for h in self.intervals)
         runs = f", runs={len(self.runs)}" if len(self.runs) > 1 else ""
         return (
             f"Result(method={self.method!r}, status={self.status.value!r}, total_time={self.total_time:.8g}, "
-            f"feasible={self.feasible}, nit={self.nit}{runs}, x=[{intervals}])"
+            f"feasible={self.feasible}, nit={self.nit}{runs}, intervals=[{intervals}])"
         )
 
 

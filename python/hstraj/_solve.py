@@ -141,7 +141,7 @@ def solve(
 def _run_result(problem: Problem, run: SearchRun, settings: dict, wall_time: float) -> Result:
     return Result(
         problem,
-        run.intervals,
+        problem.variables(run.intervals, run.free_positions),
         method="hs",
         status=Status(run.status),
         nit=run.iterations,

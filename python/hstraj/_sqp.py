@@ -21,54 +21,74 @@ MAXITER, FTOL, RESTARTS = 500, 1e-14, 4
 
 
 def naive_start(problem: Problem) -> np.ndarray:
-    """Equal intervals, scaled to the smallest feasible duration."""
-    return problem.scale_to_limits(np.ones(problem.n_intervals))
+    """Equal intervals scaled to the smallest feasible duration, with the default free
+    positions: a decision vector."""
+    return problem.variables(problem.scale_to_limits(np.ones(problem.n_intervals)))
+
+
+def _start(problem: Problem, x0) -> np.ndarray:
+    """`x0` as a full decision vector: the intervals alone (free knots at their default
+    positions) or the intervals and the free positions."""
+    start = as_float_array("x0", x0, 1)
+    if start.shape[0] == problem.n_intervals and problem.n_free:
+        start = problem.variables(start)
+    problem._core.check_intervals(start[: problem.n_intervals], "x0")
+    problem._core.objective(start)  # checks the length and the free positions
+    return start
 
 
 def solve_sqp(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed: Optional[int] = None) -> Result:
-    """SLSQP from `x0` (default `naive_start`). `nit` and `nfev` are added to the counts of
-    the result (the hybrid passes Harmony Search's)."""
+    """SLSQP from `x0` (default `naive_start`) over every interval time and free position.
+    `nit` and `nfev` are added to the counts of the result (the hybrid passes Harmony
+    Search's)."""
     core = problem._core
-    if x0 is None:
-        start = naive_start(problem)
-    else:
-        start = as_float_array("x0", x0, 1)
-        core.check_intervals(start, "x0")
-    # SLSQP works on x = h / unit with the objective divided by its value at the start, so
-    # that variables and objective are of order one whatever the problem's units (unscaled,
-    # some random problems stopped far above the optimum: BENCHMARKS.md).
-    unit = float(np.mean(start))
+    start = naive_start(problem) if x0 is None else _start(problem, x0)
+    n = problem.n_intervals
+    # SLSQP works on scaled variables (intervals over their mean, positions over the largest
+    # via-point range) with the objective divided by its value at the start, so that
+    # variables and objective are of order one whatever the problem's units (unscaled, some
+    # random problems stopped far above the optimum: BENCHMARKS.md).
+    interval_unit = float(np.mean(start[:n]))
+    spread = float(np.max(np.ptp(problem.waypoints, axis=0))) if problem.n_free else 1.0
+    units = np.concatenate([np.full(n, interval_unit), np.full(start.shape[0] - n, spread or 1.0)])
     objective_unit = float(core.objective(start))
-    floor = 1e-6 * unit
+    floor = 1e-6 * interval_unit
     evaluations = 0
 
-    def to_intervals(x):
-        return np.maximum(x * unit, floor)
+    def to_variables(x):
+        z = x * units
+        z[:n] = np.maximum(z[:n], floor)
+        return z
 
     def objective(x):
         nonlocal evaluations
         evaluations += 1
-        h = to_intervals(x)
-        return core.objective(h) / objective_unit, core.objective_gradient(h) * (unit / objective_unit)
+        z = to_variables(x)
+        return core.objective(z) / objective_unit, core.objective_gradient(z) * (units / objective_unit)
 
     constraint = {
         "type": "ineq",
-        "fun": lambda x: core.constraints(to_intervals(x)),
-        "jac": lambda x: core.constraint_jacobian(to_intervals(x)) * unit,
+        "fun": lambda x: core.constraints(to_variables(x)),
+        "jac": lambda x: core.constraint_jacobian(to_variables(x)) * units,
     }
+    free_shape = (problem.n_free, problem.n_joints)
     began = time.perf_counter()
 
-    def finish(h):
+    def finish(z):
         # SLSQP ends within its tolerance of the constraint boundary, on either side. The
-        # exact best scale of its shape (closed form, for either objective) makes the point
-        # feasible to rounding.
-        shape = np.maximum(h, floor)
-        return shape * core.score(shape).scale
+        # exact best scale of its shape (closed form, for either objective; positions do
+        # not scale) makes the point feasible to rounding.
+        z = z.copy()
+        z[:n] = np.maximum(z[:n], floor)
+        free = z[n:].reshape(free_shape) if problem.n_free else None
+        z[:n] *= core.score(z[:n], free).scale
+        return z
 
-    def rank(h):
+    def rank(z):
         # Feasibility first (position limits; the kinematic ones hold after `finish`), then
         # the objective, as the search ranks candidates.
-        return (core.score(h).violation > FEASIBILITY_TOLERANCE, core.objective(h))
+        free = z[n:].reshape(free_shape) if problem.n_free else None
+        return (core.score(z[:n], free).violation > FEASIBILITY_TOLERANCE, core.objective(z))
 
     # SLSQP started far from the optimum can stop on a failed line search ("positive
     # directional derivative"). Restarting it from its own end point, rescaled to
@@ -77,22 +97,23 @@ def solve_sqp(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed: O
     best = finish(start)
     iterations, messages, converged = 0, [], False
     point = start
+    bounds = [(floor / interval_unit, None)] * n + [(None, None)] * (start.shape[0] - n)
     for _ in range(1 + RESTARTS):
         with warnings.catch_warnings():
             # SLSQP may step outside the bounds by rounding; the floor above absorbs it.
             warnings.simplefilter("ignore", RuntimeWarning)
             solution = minimize(
                 objective,
-                point / unit,
+                point / units,
                 jac=True,
                 method="SLSQP",
-                bounds=[(floor / unit, None)] * problem.n_intervals,
+                bounds=bounds,
                 constraints=[constraint],
                 options={"maxiter": MAXITER, "ftol": FTOL},
             )
         iterations += int(solution.nit)
         messages.append(str(solution.message))
-        candidate = finish(to_intervals(solution.x))
+        candidate = finish(to_variables(solution.x))
         (worse_now, new), (worse_before, old) = rank(candidate), rank(best)
         improved = (worse_now, new) < (worse_before, old * (1 - 1e-13))
         if (worse_now, new) <= (worse_before, old):
@@ -100,11 +121,12 @@ def solve_sqp(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed: O
         converged = bool(solution.success)
         if converged and not improved:
             break
-        point = best
+        point = best.copy()
         if not improved:
             # Stuck where it started (a naive start exactly at a point where the line search
-            # fails at once). A fixed small nudge, alternating in sign, moves it off.
-            point = best * (1 + 0.01 * (-1.0) ** np.arange(problem.n_intervals))
+            # fails at once). A fixed small nudge of the intervals, alternating in sign,
+            # moves it off.
+            point[:n] = best[:n] * (1 + 0.01 * (-1.0) ** np.arange(n))
     return Result(
         problem,
         best,

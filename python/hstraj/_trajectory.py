@@ -24,11 +24,14 @@ class Trajectory:
     solved once, in Rust; `sample` evaluates it exactly at any times.
     """
 
-    def __init__(self, problem: "Problem", intervals) -> None:
+    def __init__(self, problem: "Problem", intervals, free_positions=None) -> None:
         self._problem = problem
         self._intervals = as_float_array("intervals", intervals, 1)
         self._intervals.setflags(write=False)
-        self._core = problem._core.trajectory(self._intervals)
+        free = problem._free(free_positions)
+        self._core = problem._core.trajectory(self._intervals, free)
+        self._free_positions = problem.default_free_positions if free is None else free
+        self._free_positions.setflags(write=False)
         self._knot_times = self._core.knot_times
         self._knot_positions = self._core.knot_positions
         self._knot_accelerations = self._core.knot_accelerations
@@ -51,12 +54,19 @@ class Trajectory:
 
     @property
     def knot_times(self) -> np.ndarray:
-        """(m + 2,) times of the knots, from 0 to `duration`."""
+        """(n_knots,) times of every knot, from 0 to `duration` (m + 2 knots without free
+        knots)."""
         return self._knot_times
 
     @property
+    def free_positions(self) -> np.ndarray:
+        """(n_free, N) positions of the free knots (empty without free knots)."""
+        return self._free_positions
+
+    @property
     def knot_positions(self) -> np.ndarray:
-        """(m + 2, N) positions at the knots; rows 1 and -2 are the extra knots."""
+        """(n_knots, N) positions at every knot, in time order: the via-points, the two extra
+        knots (rows 1 and -2) and the free knots; `knot_kinds` tells them apart."""
         return self._knot_positions
 
     @property
@@ -66,11 +76,10 @@ class Trajectory:
 
     @property
     def knot_kinds(self) -> np.ndarray:
-        """(m + 2,) kind of each knot: ``"via"`` (a given via-point) or ``"extra"`` (the two
-        knots next to the ends, whose positions are solved for)."""
-        kinds = np.full(self._knot_times.shape[0], "via", dtype=object)
-        kinds[[1, -2]] = "extra"
-        return kinds
+        """(n_knots,) kind of each knot: ``"via"`` (a given via-point), ``"extra"`` (the two
+        knots next to the ends, whose positions are solved for) or ``"free"`` (a free knot,
+        whose time and position were chosen by the solver)."""
+        return self._problem.knot_kinds
 
     def sample(self, t) -> Samples:
         """Exact position, velocity, acceleration and jerk at times `t` (scalar or 1-D).
@@ -138,7 +147,7 @@ class Trajectory:
         return plot_trajectory(self, path, units=units)
 
     def __reduce__(self):
-        return (Trajectory, (self._problem, self._intervals))
+        return (Trajectory, (self._problem, self._intervals, self._free_positions))
 
     def __repr__(self) -> str:
         return (

@@ -7,6 +7,7 @@ use std::time::Duration;
 
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyList;
 
 use super::arrays::{matrix, slice, vector};
 use super::config::PyHarmonyConfig;
@@ -17,7 +18,7 @@ use crate::error::HstrajError;
 use crate::evaluate::Evaluator;
 use crate::harmony::Control;
 use crate::nlp::{constraint_count, NlpEvaluator};
-use crate::problem::{Objective, Problem};
+use crate::problem::{KnotKind, Objective, Problem};
 use crate::search::{harmony_search_runs, SearchResult};
 use crate::trajectory::Trajectory;
 
@@ -27,6 +28,34 @@ pub struct CoreProblem {
 }
 
 impl CoreProblem {
+    /// Free positions `(n_free, N)` as a knot-major slice, checked; `None` is the default
+    /// positions (an empty slice).
+    fn free<'a>(&self, array: &'a Option<PyReadonlyArray2<'_, f64>>) -> PyResult<&'a [f64]> {
+        let Some(array) = array else { return Ok(&[]) };
+        let free = array.as_slice().map_err(|_| {
+            wrong_type("free_positions", "free_positions must be a C-contiguous 2-D float64 array".into())
+        })?;
+        self.problem.check_free_positions(free).map_err(to_py)?;
+        Ok(free)
+    }
+
+    /// A full decision vector `[intervals; free positions]` (`n_variables` long), checked.
+    fn variables<'a>(&self, array: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
+        let z = slice("x", array)?;
+        let n = self.problem.n_intervals();
+        if z.len() != self.problem.n_variables() {
+            return Err(to_py(HstrajError::WrongLength {
+                quantity: "x",
+                expected: self.problem.n_variables(),
+                hint: " (the intervals, then the free positions)",
+                got: z.len(),
+            }));
+        }
+        self.problem.check_intervals_named("x", &z[..n]).map_err(to_py)?;
+        self.problem.check_free_positions(&z[n..]).map_err(to_py)?;
+        Ok(z)
+    }
+
     /// `array` as `n_points + 1` positive finite interval times, or the core's error.
     fn intervals<'a>(&self, name: &'static str, array: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
         let h = slice(name, array)?;
@@ -41,7 +70,7 @@ type Outcome = (std::result::Result<crate::Result<Vec<SearchResult>>, String>, O
 #[pymethods]
 impl CoreProblem {
     #[new]
-    #[pyo3(signature = (waypoints, max_velocity, max_acceleration, max_jerk, min_position=None, max_position=None, time_weight=1.0, jerk_weight=0.0))]
+    #[pyo3(signature = (waypoints, max_velocity, max_acceleration, max_jerk, min_position=None, max_position=None, time_weight=1.0, jerk_weight=0.0, free_knots=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         waypoints: PyReadonlyArray2<'_, f64>,
@@ -52,6 +81,7 @@ impl CoreProblem {
         max_position: Option<PyReadonlyArray1<'_, f64>>,
         time_weight: f64,
         jerk_weight: f64,
+        free_knots: Option<Vec<i64>>,
     ) -> PyResult<Self> {
         let n_joints = waypoints.shape()[1];
         let rows = waypoints
@@ -82,6 +112,23 @@ impl CoreProblem {
             }
         }
         problem = problem.with_objective(Objective { time_weight, jerk_weight }).map_err(to_py)?;
+        if let Some(counts) = free_knots {
+            let counts = counts
+                .iter()
+                .enumerate()
+                .map(|(i, &e)| {
+                    usize::try_from(e).map_err(|_| {
+                        to_py(HstrajError::OutOfRange {
+                            quantity: "free_knots",
+                            index: crate::error::Index::Entry(i),
+                            range: "[0, 1000]",
+                            value: e as f64,
+                        })
+                    })
+                })
+                .collect::<PyResult<Vec<usize>>>()?;
+            problem = problem.with_free_knots(&counts).map_err(to_py)?;
+        }
         Ok(CoreProblem { problem })
     }
 
@@ -124,6 +171,35 @@ impl CoreProblem {
     fn n_intervals(&self) -> usize {
         self.problem.n_intervals()
     }
+    #[getter]
+    fn n_free(&self) -> usize {
+        self.problem.n_free()
+    }
+    #[getter]
+    fn n_variables(&self) -> usize {
+        self.problem.n_variables()
+    }
+    /// Free knots per interval between consecutive via-points.
+    #[getter]
+    fn free_knots(&self) -> Vec<usize> {
+        self.problem.free_knots().to_vec()
+    }
+    /// Kind of every knot in time order: "via", "extra" or "free".
+    #[getter]
+    fn knot_kinds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let names = self.problem.knot_kinds().iter().map(|kind| match kind {
+            KnotKind::Via(_) => "via",
+            KnotKind::Extra => "extra",
+            KnotKind::Free(_) => "free",
+        });
+        PyList::new(py, names)
+    }
+    /// The straight-line free positions `(n_free, N)` (`Problem::default_free_positions`).
+    #[getter]
+    fn default_free_positions(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        let p = &self.problem;
+        matrix(py, p.n_free(), p.n_joints(), p.default_free_positions())
+    }
 
     /// Raises the core's error unless `intervals` are `n_points + 1` positive finite numbers;
     /// the error calls them `name` ("intervals", "x0" or "shape").
@@ -137,56 +213,77 @@ impl CoreProblem {
         self.intervals(name, &intervals).map(|_| ())
     }
 
-    /// Exact peaks, objective and feasibility at `intervals`.
-    fn evaluate(&self, py: Python<'_>, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<PyEvaluation> {
+    /// Exact peaks, objective and feasibility at `intervals` (and free positions).
+    #[pyo3(signature = (intervals, free_positions=None))]
+    fn evaluate(
+        &self,
+        py: Python<'_>,
+        intervals: PyReadonlyArray1<'_, f64>,
+        free_positions: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<PyEvaluation> {
         let h = self.intervals("intervals", &intervals)?;
+        let free = self.free(&free_positions)?;
         let mut evaluator = Evaluator::new(&self.problem);
-        let peaks = evaluator.peaks_with_positions(&self.problem, h);
+        let peaks = evaluator.peaks_with_positions(&self.problem, h, free);
         if !peaks.all_finite() {
             return Err(to_py(HstrajError::Overflow("the peaks at these intervals leave the range of f64".into())));
         }
         PyEvaluation::new(py, &self.problem, peaks, h)
     }
 
-    /// The shape scaled to its best feasible duration (for either objective).
-    fn score(&self, shape: PyReadonlyArray1<'_, f64>) -> PyResult<PyScore> {
+    /// The shape scaled to its best feasible duration (for either objective); free positions
+    /// do not scale.
+    #[pyo3(signature = (shape, free_positions=None))]
+    fn score(
+        &self,
+        shape: PyReadonlyArray1<'_, f64>,
+        free_positions: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<PyScore> {
         let d = self.intervals("shape", &shape)?;
-        Ok(Evaluator::new(&self.problem).score(&self.problem, d).into())
+        let free = self.free(&free_positions)?;
+        Ok(Evaluator::new(&self.problem).score(&self.problem, d, free).into())
     }
 
-    /// The spline motion at `intervals`, solved once.
-    fn trajectory(&self, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<PyTrajectory> {
-        let trajectory = Trajectory::new(&self.problem, slice("intervals", &intervals)?).map_err(to_py)?;
+    /// The spline motion at `intervals` (and free positions), solved once.
+    #[pyo3(signature = (intervals, free_positions=None))]
+    fn trajectory(
+        &self,
+        intervals: PyReadonlyArray1<'_, f64>,
+        free_positions: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<PyTrajectory> {
+        let free = self.free(&free_positions)?;
+        let trajectory = Trajectory::new(&self.problem, slice("intervals", &intervals)?, free).map_err(to_py)?;
         Ok(PyTrajectory::new(trajectory))
     }
 
-    /// The per-interval constraint vector (all entries >= 0 when feasible).
-    fn constraints(&self, py: Python<'_>, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray1<f64>>> {
-        let h = self.intervals("intervals", &intervals)?;
+    /// The per-interval constraint vector at the decision vector `x = [intervals; free
+    /// positions]` (all entries >= 0 when feasible).
+    fn constraints(&self, py: Python<'_>, x: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray1<f64>>> {
+        let h = self.variables(&x)?;
         let mut out = vec![0.0; constraint_count(&self.problem)];
         NlpEvaluator::new(&self.problem).values(&self.problem, h, &mut out);
         vector(py, &out)
     }
 
-    /// Jacobian of `constraints`, shape (len(constraints), m + 1).
-    fn constraint_jacobian(&self, py: Python<'_>, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray2<f64>>> {
-        let h = self.intervals("intervals", &intervals)?;
+    /// Jacobian of `constraints`, shape (len(constraints), n_variables).
+    fn constraint_jacobian(&self, py: Python<'_>, x: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray2<f64>>> {
+        let h = self.variables(&x)?;
         let rows = constraint_count(&self.problem);
         let mut out = vec![0.0; rows * h.len()];
         NlpEvaluator::new(&self.problem).jacobian(&self.problem, h, &mut out);
         matrix(py, rows, h.len(), out)
     }
 
-    /// The objective at `intervals` (not rescaled).
-    fn objective(&self, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
-        let h = self.intervals("intervals", &intervals)?;
+    /// The objective at the decision vector `x` (not rescaled).
+    fn objective(&self, x: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
+        let h = self.variables(&x)?;
         let mut gradient = vec![0.0; h.len()];
         Ok(NlpEvaluator::new(&self.problem).objective_and_gradient(&self.problem, h, &mut gradient))
     }
 
-    /// Gradient of `objective` at `intervals`.
-    fn objective_gradient(&self, py: Python<'_>, intervals: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray1<f64>>> {
-        let h = self.intervals("intervals", &intervals)?;
+    /// Gradient of `objective` at the decision vector `x`.
+    fn objective_gradient(&self, py: Python<'_>, x: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray1<f64>>> {
+        let h = self.variables(&x)?;
         let mut gradient = vec![0.0; h.len()];
         NlpEvaluator::new(&self.problem).objective_and_gradient(&self.problem, h, &mut gradient);
         vector(py, &gradient)
@@ -258,7 +355,7 @@ impl CoreProblem {
             }
             (Ok(result), None) => result.map_err(to_py)?,
         };
-        results.into_iter().map(|run| PySearchRun::new(py, run)).collect()
+        results.into_iter().map(|run| PySearchRun::new(py, &self.problem, run)).collect()
     }
 }
 
