@@ -8,6 +8,9 @@ use crate::peaks::{interval_end_velocities, position_in_interval};
 use crate::problem::Problem;
 use crate::spline::SplineSystem;
 
+/// Relative tolerance on the end time of a sample: a few ulps of rounding, not a mistake.
+const END_TOLERANCE: f64 = 1e-12;
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     n_joints: usize,
@@ -101,7 +104,9 @@ impl Trajectory {
     /// in `[0, duration]`: a time outside usually means a unit or offset mistake, so it is
     /// refused rather than clamped.
     pub fn at_time(&self, t: f64, out: &mut [JointState]) -> Result<()> {
-        if !(t >= 0.0 && t <= self.duration()) {
+        // The end within rounding (a sum of the intervals in another order than the knot
+        // times' running sum) counts as the end: `locate` clamps it.
+        if !(t >= 0.0 && t <= self.duration() * (1.0 + END_TOLERANCE)) {
             return Err(HstrajError::OutsideTimeRange { index: Index::None, value: t, duration: self.duration() });
         }
         let nj = self.n_joints;

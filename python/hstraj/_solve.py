@@ -1,18 +1,22 @@
-"""`hstraj.solve`: Harmony Search (in Rust), SLSQP, or both. Dispatches to the back ends;
-`Result` lives in `_result`, the SLSQP back end in `_sqp`."""
+"""`hstraj.solve`: Harmony Search (in Rust), SLSQP, IPOPT, or Harmony Search then a local
+solver. Dispatches to the back ends (`_sqp`, `_ipopt`, `_continuation`); `Result` lives in
+`_result`."""
 
 from __future__ import annotations
 
 import time
 from typing import Optional, Sequence
 
+from ._continuation import continuation
 from ._core import HarmonyConfig, SearchRun
 from ._errors import invalid, wrong_type
 from ._problem import Problem
 from ._result import Result, Status
-from ._sqp import solve_sqp
+from ._sqp import naive_start, solve_sqp
 
-METHODS = ("hs", "sqp", "hybrid")
+METHODS = ("hs", "sqp", "ipopt", "hybrid")
+#: The methods that take a start `x0`.
+LOCAL_METHODS = ("sqp", "ipopt")
 
 #: The keywords of `solve` that are Harmony Search settings (fields of `HarmonyConfig`).
 HS_SETTINGS = (
@@ -34,7 +38,7 @@ HS_SETTINGS = (
 
 def solve(
     problem: Problem,
-    method: str = "hs",
+    method: Optional[str] = None,
     *,
     config: Optional[HarmonyConfig] = None,
     iterations: Optional[int] = None,
@@ -56,8 +60,14 @@ def solve(
 ) -> Result:
     """Plan the minimum-time (or time-jerk) motion of `problem`.
 
-    method : "hs" (Harmony Search, the default), "sqp" (SciPy's SLSQP from `x0`), or
-        "hybrid" (Harmony Search, then SLSQP from its best point).
+    method : "hs" (Harmony Search: the default for the paper's spline), "sqp" (SciPy's
+        SLSQP), "ipopt" (IPOPT on the simultaneous formulation), or "hybrid" (Harmony
+        Search, then a local solver: the default with free knots). Without free knots
+        "hybrid" polishes the search's best with SLSQP. With free knots, the local methods
+        and "hybrid" start from a continuation in the number of free knots (IPOPT at every
+        level, see `hstraj._continuation`): "hybrid" from Harmony Search's optimum of the
+        spline without free knots, "sqp" and "ipopt" from their own; "sqp" then polishes
+        with SLSQP. "hs" searches the free positions too.
     config : a `HarmonyConfig` with the Harmony Search settings; the keywords below
         override its fields. Without it, the defaults of `HarmonyConfig()` apply.
     iterations, seed, hms, hmcr, par, par_final, bw, bw_final, variant, runs, constraints,
@@ -65,16 +75,21 @@ def solve(
     time_limit : seconds; Harmony Search stops there with its best point so far
         (``status="time_limit"``). The SLSQP polish of "hybrid" runs after it.
     progress : show a tqdm progress bar of the search.
-    x0 : the start of "sqp" (default: equal intervals scaled to feasibility).
+    x0 : the start of "sqp" and "ipopt": the intervals, or (with free knots) the intervals
+        then the free positions (default: equal intervals scaled to feasibility, or the
+        continuation with free knots).
 
     Options that do not apply to the method raise `InvalidArgumentError`: every Harmony
-    Search setting, `config`, `time_limit` and `progress` for "sqp"; `x0` for the others.
+    Search setting, `config`, `time_limit` and `progress` for "sqp" and "ipopt"; `x0` for
+    the others.
 
     Ctrl-C stops a search within milliseconds and raises `KeyboardInterrupt`, whose
     ``result`` attribute holds the best point found (``status="interrupted"``).
     """
     if not isinstance(problem, Problem):
         raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
+    if method is None:
+        method = "hybrid" if problem.n_free else "hs"
     if method not in METHODS:
         raise invalid(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}", "method", value=method)
     given = {
@@ -96,25 +111,48 @@ def solve(
         ).items()
         if value is not None
     }
-    if method == "sqp":
+    if method in LOCAL_METHODS:
         extra = list(given) + [
             name for name, value in (("config", config), ("time_limit", time_limit), ("progress", progress)) if value
         ]
         if extra:
             raise invalid(
-                f"{extra[0]} does not apply to method='sqp' (it is a Harmony Search setting; 'sqp' takes x0)",
+                f"{extra[0]} does not apply to method={method!r} (it is a Harmony Search setting; {method!r} takes x0)",
                 extra[0],
                 value=method,
             )
-        return solve_sqp(problem, x0=x0)
+        return _local(problem, method, x0)
     if x0 is not None:
-        raise invalid(f"x0 is the start of method='sqp'; method={method!r} does not take one", "x0", value=method)
+        raise invalid(
+            f"x0 is the start of method='sqp' or 'ipopt'; method={method!r} does not take one", "x0", value=method
+        )
     if config is None:
         settings = HarmonyConfig(**given)
     elif isinstance(config, HarmonyConfig):
         settings = config.replace(**given) if given else config
     else:
         raise wrong_type(f"config must be an hstraj.HarmonyConfig, got {type(config).__name__}", "config")
+    if method == "hybrid" and problem.n_free:
+        # Harmony Search chooses the start: its polished optimum of the paper's spline.
+        base = problem.with_free_knots(0)
+        searched = harmony_search(base, settings, time_limit=time_limit, progress=bool(progress))
+        polished = solve_sqp(base, x0=searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
+        start = polished if polished.fun <= searched.fun else searched
+        start = Result(
+            base,
+            start.x,
+            method="hybrid",
+            status=polished.status,
+            nit=polished.nit,
+            nfev=polished.nfev,
+            history=searched.history,
+            history_iterations=searched.history_iterations,
+            seed=searched.seed,
+            wall_time=searched.wall_time + polished.wall_time,
+            runs=searched.runs,
+            settings=searched.settings,
+        )
+        return continuation(problem, start, "hybrid")
     result = harmony_search(problem, settings, time_limit=time_limit, progress=bool(progress))
     if method == "hybrid":
         polished = solve_sqp(problem, x0=result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
@@ -136,6 +174,34 @@ def solve(
             settings={**result.settings, "sqp_iterations": polished.nit - result.nit},
         )
     return result
+
+
+def _local(problem: Problem, method: str, x0) -> Result:
+    """SLSQP or IPOPT from `x0`, or from the default start."""
+    from ._ipopt import solve_ipopt
+
+    local = solve_sqp if method == "sqp" else solve_ipopt
+    if x0 is not None:
+        return local(problem, x0)
+    if not problem.n_free:
+        return local(problem, naive_start(problem))
+    base = problem.with_free_knots(0)
+    start = continuation(problem, local(base, naive_start(base)), method)
+    if method == "ipopt":
+        return start
+    polished = solve_sqp(problem, start.x, nit=start.nit, nfev=start.nfev, polish=True)
+    keep = polished if (not polished.feasible, polished.fun) <= (not start.feasible, start.fun) else start
+    return Result(
+        problem,
+        keep.x,
+        method=method,
+        status=polished.status,
+        message=polished.message,
+        nit=polished.nit,
+        nfev=polished.nfev,
+        wall_time=start.wall_time + polished.wall_time,
+        settings={**start.settings, "polish": "SLSQP"},
+    )
 
 
 def _run_result(problem: Problem, run: SearchRun, settings: dict, wall_time: float) -> Result:

@@ -37,10 +37,23 @@ def _start(problem: Problem, x0) -> np.ndarray:
     return start
 
 
-def solve_sqp(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed: Optional[int] = None) -> Result:
+#: The polish of a point another solver found: one pass, a few iterations (on free-knot
+#: problems SLSQP's QP is slow and the point is already a KKT point to 1e-12).
+POLISH_MAXITER = 30
+
+
+def solve_sqp(
+    problem: Problem,
+    x0=None,
+    *,
+    nit: int = 0,
+    nfev: int = 0,
+    seed: Optional[int] = None,
+    polish: bool = False,
+) -> Result:
     """SLSQP from `x0` (default `naive_start`) over every interval time and free position.
     `nit` and `nfev` are added to the counts of the result (the hybrid passes Harmony
-    Search's)."""
+    Search's); `polish` runs one short pass only."""
     core = problem._core
     start = naive_start(problem) if x0 is None else _start(problem, x0)
     n = problem.n_intervals
@@ -98,7 +111,8 @@ def solve_sqp(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed: O
     iterations, messages, converged = 0, [], False
     point = start
     bounds = [(floor / interval_unit, None)] * n + [(None, None)] * (start.shape[0] - n)
-    for _ in range(1 + RESTARTS):
+    maxiter, passes = (POLISH_MAXITER, 1) if polish else (MAXITER, 1 + RESTARTS)
+    for _ in range(passes):
         with warnings.catch_warnings():
             # SLSQP may step outside the bounds by rounding; the floor above absorbs it.
             warnings.simplefilter("ignore", RuntimeWarning)
@@ -109,7 +123,7 @@ def solve_sqp(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed: O
                 method="SLSQP",
                 bounds=bounds,
                 constraints=[constraint],
-                options={"maxiter": MAXITER, "ftol": FTOL},
+                options={"maxiter": maxiter, "ftol": FTOL},
             )
         iterations += int(solution.nit)
         messages.append(str(solution.message))

@@ -1,0 +1,126 @@
+"""The default start of free-knot problems: continuation in the number of free knots.
+
+A free-knot problem's landscape has many local optima close to each other, so where SLSQP
+starts matters. Continuation starts it from the optimum of the problem with one free knot
+fewer per via-interval: a knot inserted into a cubic spline at a time t, at the spline's own
+position there, leaves the spline unchanged (the old spline satisfies every equation of the
+new one, and the solution is unique), so the start is feasible and exactly as fast as that
+optimum, and the local solver can only improve on it. Where the new knot goes matters (the
+landscape has local optima 1e-4 apart), so each level is a small portfolio: the new knot in
+the longest, the first or the last sub-interval of its via-interval, and the level's own
+naive start; the best feasible end point seeds the next level. Measured on the paper's
+problem (BENCHMARKS.md): each of the four starts wins at some level, and the chain reaches
+every reference optimum for 1 to 4 free knots.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Callable, Dict, List, Sequence, Tuple
+
+import numpy as np
+
+from ._problem import Problem
+from ._result import Result
+
+
+def _allowed_span(kinds: Sequence[str], via_interval: int) -> Tuple[int, int]:
+    """Knot indices `(first, last)` between which the free knots of a via-interval lie: from
+    its via-point (the extra knot for the first) to the next (the extra knot for the last)."""
+    vias = [k for k, kind in enumerate(kinds) if kind == "via"]
+    first = vias[via_interval] if via_interval > 0 else 1
+    last = vias[via_interval + 1] if via_interval + 1 < len(vias) - 1 else len(kinds) - 2
+    return first, last
+
+
+def insert_knots(result: Result, target: Problem, choose: Callable[[np.ndarray, int, int], int]) -> np.ndarray:
+    """A decision vector of `target` (one more free knot than `result`'s problem in some
+    via-intervals) describing the same motion as `result`: each new knot splits the
+    sub-interval `choose(knot_times, first, last)` of its via-interval at its middle, at the
+    position of the motion there."""
+    trajectory = result.trajectory
+    times = list(trajectory.knot_times)
+    positions = list(trajectory.knot_positions)
+    kinds = list(result.problem.knot_kinds)
+    have, want = result.problem.free_knots, target.free_knots
+    # Right to left, so that inserting does not move the knots still to be found.
+    for interval in reversed(range(len(want))):
+        for _ in range(want[interval] - have[interval]):
+            first, last = _allowed_span(kinds, interval)
+            k = choose(np.asarray(times), first, last)
+            t = 0.5 * (times[k] + times[k + 1])
+            times.insert(k + 1, t)
+            positions.insert(k + 1, trajectory.sample(t).position[0])
+            kinds.insert(k + 1, "free")
+    assert kinds == list(target.knot_kinds), (kinds, list(target.knot_kinds))
+    free = np.array([q for q, kind in zip(positions, kinds) if kind == "free"])
+    return target.variables(np.diff(times), free.reshape(target.n_free, target.n_joints))
+
+
+def longest(times: np.ndarray, first: int, last: int) -> int:
+    """The longest sub-interval between knots `first` and `last`."""
+    return first + int(np.argmax(np.diff(times[first : last + 1])))
+
+
+def levels(counts: Sequence[int]) -> List[List[int]]:
+    """The free-knot counts of each continuation level: one knot more per via-interval a
+    level, up to `counts`."""
+    return [[min(level, e) for e in counts] for level in range(1, max(counts) + 1)]
+
+
+def first(times: np.ndarray, first: int, last: int) -> int:
+    """The first sub-interval of the via-interval."""
+    return first
+
+
+def last(times: np.ndarray, first: int, last: int) -> int:
+    """The last sub-interval of the via-interval."""
+    return last - 1
+
+
+#: Where each level's new knots go, one start each.
+INSERTIONS: Dict[str, Callable[[np.ndarray, int, int], int]] = {"longest": longest, "first": first, "last": last}
+
+
+def continuation(problem: Problem, base: Result, method: str) -> Result:
+    """The free-knot `problem` solved level by level from `base`, a result of the same
+    via-points and limits without free knots, with IPOPT at every level; the last level's
+    best as a `Result` of `problem` under `method`'s name."""
+    from ._ipopt import IpoptSolver
+    from ._sqp import naive_start
+
+    began = time.perf_counter()
+    best, nit, nfev, record = base, base.nit, base.nfev, [base.total_time]
+    for counts in levels(problem.free_knots):
+        level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
+        solver = IpoptSolver(level)
+        starts = [naive_start(level)] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
+        results = [solver.solve(z) for z in starts]
+        nit += sum(r.nit for r in results)
+        nfev += sum(r.nfev for r in results)
+        feasible = [r for r in results if r.feasible] or results
+        best = min(feasible, key=lambda r: (not r.feasible, r.fun))
+        record.append(best.total_time)
+    if not best.feasible:
+        # IPOPT holds position limits at the knots only; SLSQP's constraints hold them between
+        # knots too.
+        from ._sqp import solve_sqp
+
+        polished = solve_sqp(problem, best.x)
+        nit, nfev = nit + polished.nit, nfev + polished.nfev
+        best = polished if (not polished.feasible, polished.fun) < (not best.feasible, best.fun) else best
+    return Result(
+        problem,
+        best.x,
+        method=method,
+        status=best.status,
+        message=best.message,
+        nit=nit,
+        nfev=nfev,
+        history=base.history,
+        history_iterations=base.history_iterations,
+        seed=base.seed,
+        wall_time=base.wall_time + time.perf_counter() - began,
+        runs=base.runs,
+        settings={**base.settings, "start": "continuation", "continuation_total_times": record},
+    )
