@@ -19,6 +19,21 @@ def random_intervals(seed: int, problem: hstraj.Problem) -> np.ndarray:
     return np.random.default_rng(seed + 1000).uniform(0.2, 3.0, problem.n_intervals)
 
 
+def assert_respects_limits_densely(result, samples=100_001):
+    """Every limit holds (to 1e-9) on a dense uniform sampling of the result's motion,
+    position limits included."""
+    problem, tr = result.problem, result.trajectory
+    s = tr.sample(np.linspace(0, tr.duration, samples))
+    slack = 1 + 1e-9
+    assert np.all(np.abs(s.velocity).max(axis=0) <= problem.max_velocity * slack)
+    assert np.all(np.abs(s.acceleration).max(axis=0) <= problem.max_acceleration * slack)
+    assert np.all(np.abs(s.jerk).max(axis=0) <= problem.max_jerk * slack)
+    if problem.min_position is not None:
+        span = problem.max_position - problem.min_position
+        assert np.all(s.position.min(axis=0) >= problem.min_position - 1e-9 * span)
+        assert np.all(s.position.max(axis=0) <= problem.max_position + 1e-9 * span)
+
+
 def assert_peaks_match_sampling(problem, h, samples, upper_rtol):
     """The exact peaks bound the sampled ones and are approached by them within `upper_rtol`.
     The samples are spread evenly over each interval, knots included (acceleration peaks at

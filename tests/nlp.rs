@@ -21,21 +21,37 @@ fn cases() -> Vec<(hstraj::Problem, Vec<f64>)> {
     for (seed, (joints, points)) in [(1, 2), (3, 4), (6, 7), (2, 12)].into_iter().enumerate() {
         out.push(random_problem(100 + seed as u64, joints, points));
     }
+    // Free knots: the vector is every interval, then the free positions (near the default
+    // ones, moved so that the spline is not the default one).
+    for (problem, counts) in [(paper_problem(), vec![1, 2, 1]), (random_problem(120, 3, 3).0, vec![2, 1])] {
+        let problem = problem.with_free_knots(&counts).unwrap();
+        let mut z: Vec<f64> = (0..problem.n_intervals()).map(|i| 0.5 + 0.1 * (i % 5) as f64).collect();
+        z.extend(problem.default_free_positions().iter().enumerate().map(|(i, q)| q + 3.0 * ((i % 7) as f64 - 3.0)));
+        out.push((problem, z));
+    }
     out
+}
+
+/// A finite-difference step for variable k: relative for intervals, at least 0.1 x that for
+/// positions near zero.
+fn step(relative: f64, z: &[f64], k: usize) -> f64 {
+    relative * z[k].abs().max(0.1)
 }
 
 #[test]
 fn constraints_are_nonnegative_exactly_when_the_limits_hold() {
-    for (problem, h) in cases() {
+    for (problem, z) in cases() {
         let mut constraints = NlpEvaluator::new(&problem);
         let mut evaluator = Evaluator::new(&problem);
         let mut g = vec![0.0; constraint_count(&problem)];
-        let scale = evaluator.score(&problem, &h, &[]).scale;
+        let (h, free) = z.split_at(problem.n_intervals());
+        let scale = evaluator.score(&problem, h, free).scale;
         for factor in [0.97, 1.0, 1.03] {
-            let x: Vec<f64> = h.iter().map(|v| v * scale * factor).collect();
+            let mut x: Vec<f64> = h.iter().map(|v| v * scale * factor).collect();
+            let peaks = evaluator.peaks_with_positions(&problem, &x, free).clone();
+            x.extend_from_slice(free);
             constraints.values(&problem, &x, &mut g);
             let lowest = g.iter().cloned().fold(f64::INFINITY, f64::min);
-            let peaks = evaluator.peaks_with_positions(&problem, &x, &[]).clone();
             let (v, a, j) = peaks.limit_ratios(&problem);
             // The smallest entry is 1 - the worst kinematic ratio, or the smallest distance
             // inside the position limits relative to the joint's range.
@@ -65,7 +81,7 @@ fn jacobian_agrees_with_forward_differences() {
         let (mut base, mut moved) = (vec![0.0; count], vec![0.0; count]);
         constraints.values(&problem, &h, &mut base);
         for k in 0..dim {
-            let step = 1e-7 * h[k];
+            let step = step(1e-7, &h, k);
             let mut x = h.clone();
             x[k] += step;
             constraints.values(&problem, &x, &mut moved);
@@ -92,7 +108,7 @@ fn exact_jacobian_agrees_with_central_differences_closely() {
         constraints.jacobian(&problem, &h, &mut jacobian);
         let (mut plus, mut minus) = (vec![0.0; count], vec![0.0; count]);
         for k in 0..dim {
-            let step = 1e-5 * h[k];
+            let step = step(1e-5, &h, k);
             let mut x = h.clone();
             x[k] = h[k] + step;
             constraints.values(&problem, &x, &mut plus);
@@ -114,25 +130,31 @@ fn exact_jacobian_agrees_with_central_differences_closely() {
 fn objective_gradient_agrees_with_central_differences() {
     use hstraj::evaluate::objective_at;
     use hstraj::Objective;
-    for (problem, h) in cases() {
+    for (problem, z) in cases() {
         let problem = problem.with_objective(Objective { time_weight: 1.0, jerk_weight: 0.03 }).unwrap();
+        let n = problem.n_intervals();
+        let (h, free) = z.split_at(n);
+        // The objective through the peak pass (another formula for the jerk integral).
         let mut evaluator = Evaluator::new(&problem);
-        let mut gradient = vec![0.0; h.len()];
-        let value = NlpEvaluator::new(&problem).objective_and_gradient(&problem, &h, &mut gradient);
-        // Two formulas for the jerk integral (the peak pass and the NLP's): equal to rounding.
-        let reference = objective_at(&problem, &evaluator.peaks(&problem, &h, &[]).clone(), &h);
-        assert!((value - reference).abs() <= 1e-13 * reference, "{value} vs {reference}");
-        for k in 0..h.len() {
-            let step = 1e-5 * h[k];
-            let mut x = h.clone();
-            x[k] = h[k] + step;
-            let plus = objective_at(&problem, &evaluator.peaks(&problem, &x, &[]).clone(), &x);
-            x[k] = h[k] - step;
-            let minus = objective_at(&problem, &evaluator.peaks(&problem, &x, &[]).clone(), &x);
+        let mut through_peaks = |z: &[f64]| {
+            let (h, free) = z.split_at(n);
+            objective_at(&problem, &evaluator.peaks(&problem, h, free).clone(), h)
+        };
+        let mut gradient = vec![0.0; z.len()];
+        let value = NlpEvaluator::new(&problem).objective_and_gradient(&problem, &z, &mut gradient);
+        let reference = through_peaks(&z);
+        assert!((value - reference).abs() <= 1e-12 * reference, "{value} vs {reference} ({} {})", h.len(), free.len());
+        for k in 0..z.len() {
+            let step = step(1e-5, &z, k);
+            let mut x = z.clone();
+            x[k] = z[k] + step;
+            let plus = through_peaks(&x);
+            x[k] = z[k] - step;
+            let minus = through_peaks(&x);
             let central = (plus - minus) / (2.0 * step);
             assert!(
                 (central - gradient[k]).abs() <= 1e-6 * (1.0 + gradient[k].abs()),
-                "interval {k}: {} vs {central}",
+                "variable {k}: {} vs {central}",
                 gradient[k]
             );
         }

@@ -18,12 +18,38 @@ def run(*args, cwd=None):
 
 
 def test_demo_prints_the_paper_comparison(tmp_path):
-    figure = tmp_path / "paper.png"
-    out = run("demo", "--iterations", 20000, "--plot", figure)
+    figure, comparison = tmp_path / "paper.png", tmp_path / "side_by_side.png"
+    out = run("demo", "--iterations", 20000, "--plot", figure, "--free-knots", 1, "--comparison", comparison)
     assert out.returncode == 0, out.stderr
-    for figure_text in ("8.5726", "8.5718", "8.5577", "interval times", "joint"):
+    for figure_text in (
+        "8.5726",
+        "8.5718",
+        "8.5577",
+        "interval times",
+        "joint",
+        "1 free knots per interval",
+        "7.874780",
+    ):
         assert figure_text in out.stdout
-    assert figure.stat().st_size > 10_000
+    assert figure.stat().st_size > 10_000 and comparison.stat().st_size > 10_000
+
+
+def test_solve_with_free_knots_from_the_flag_and_from_the_file(tmp_path):
+    result_path = tmp_path / "r.json"
+    out = run("solve", EXAMPLES / "paper.json", "--free-knots", 1, "--output", result_path)
+    assert out.returncode == 0, out.stderr
+    assert "3 free knots" in out.stdout and "free knot positions" in out.stdout
+    r = hstraj.Result.from_json(result_path)
+    assert r.problem.free_knots == (1, 1, 1) and r.method == "hybrid"
+    assert r.total_time == pytest.approx(7.874780, rel=1e-6)
+    data = json.loads((EXAMPLES / "paper.json").read_text())
+    data["free_knots"] = [0, 1, 0]
+    data.pop("solver", None)
+    path = tmp_path / "uneven.json"
+    path.write_text(json.dumps(data))
+    out = run("solve", path, "--method", "ipopt", "--output", result_path)
+    assert out.returncode == 0, out.stderr
+    assert hstraj.Result.from_json(result_path).problem.free_knots == (0, 1, 0)
 
 
 def test_help_on_every_command():

@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import random_problem
-from test_solve import assert_respects_limits_densely
+from conftest import assert_respects_limits_densely, random_problem
 
 # SLSQP from the naive start, polished: the best total time known for the paper's problem.
 PAPER_OPTIMUM = 8.530954416844

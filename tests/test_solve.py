@@ -4,18 +4,9 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import random_problem
+from conftest import assert_respects_limits_densely, random_problem
 
 PAPER_HS_200K = 8.5577
-
-
-def assert_respects_limits_densely(result, samples=100_001):
-    problem, tr = result.problem, result.trajectory
-    s = tr.sample(np.linspace(0, tr.duration, samples))
-    slack = 1 + 1e-9
-    assert np.all(np.abs(s.velocity).max(axis=0) <= problem.max_velocity * slack)
-    assert np.all(np.abs(s.acceleration).max(axis=0) <= problem.max_acceleration * slack)
-    assert np.all(np.abs(s.jerk).max(axis=0) <= problem.max_jerk * slack)
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -3,7 +3,8 @@
 A problem file holds ``waypoints`` (a list of rows, each a via-point with one value per
 joint), ``max_velocity``, ``max_acceleration``, ``max_jerk`` (a list per joint, or one
 number for all), optionally ``min_position``, ``max_position``, ``time_weight``,
-``jerk_weight``, ``units``, and a ``[solver]`` table with any keyword of `hstraj.solve`
+``jerk_weight``, ``free_knots`` (a count for every interval between via-points, or one per
+interval), ``units``, and a ``[solver]`` table with any keyword of `hstraj.solve`
 (``iterations``, ``seed``, ``method``, ``runs``, ``hms``, ``hmcr``, ``par``, ``bw``,
 ``variant``, ...).
 """
@@ -28,6 +29,7 @@ PROBLEM_KEYS = {
     "max_position",
     "time_weight",
     "jerk_weight",
+    "free_knots",
 }
 REQUIRED_KEYS = ("waypoints", "max_velocity", "max_acceleration", "max_jerk")
 SOLVER_KEYS = {"method", "time_limit", *HS_SETTINGS}
@@ -92,6 +94,7 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
             min_position=data.get("min_position"),
             max_position=data.get("max_position"),
             time_weight=data.get("time_weight", 1.0),
+            free_knots=data.get("free_knots", 0),
             jerk_weight=data.get("jerk_weight", 0.0),
         )
     except HstrajError as err:

@@ -10,6 +10,7 @@ Exit status: 0 on success, 1 when the result is not feasible, 2 on bad input, 13
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import Optional, Sequence
 
@@ -18,7 +19,7 @@ from ._errors import HstrajError
 from ._io import load_problem_file
 from ._paper import PAPER_RESULTS, paper_problem
 from ._result import Result
-from ._solve import HS_SETTINGS, METHODS, solve
+from ._solve import HS_SETTINGS, LOCAL_METHODS, METHODS, solve
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -57,13 +58,30 @@ def demo(args: argparse.Namespace) -> int:
         print(f"{'paper: ' + name:<52} {value:>14.4f}")
     label = f"hstraj: HS {result.settings['variant']}, {result.nit:,} iterations, seed {args.seed}"
     print(f"{label:<52} {result.total_time:>14.6f}")
-    print(f"{'':<52} ({result.wall_time * 1e3:.1f} ms, feasible: {result.feasible})\n")
+    print(f"{'':<52} ({result.wall_time * 1e3:.1f} ms, feasible: {result.feasible})")
+    if args.free_knots:
+        # Beyond the paper: the same via-points and limits, with free knots.
+        free = solve(problem.with_free_knots(args.free_knots), iterations=args.iterations, seed=args.seed)
+        label = f"hstraj: {args.free_knots} free knots per interval ({free.method})"
+        print(f"{label:<52} {free.total_time:>14.6f}")
+        print(f"{'':<52} ({free.wall_time * 1e3:.1f} ms, feasible: {free.feasible})")
+        if args.comparison:
+            from .plotting import plot_side_by_side
+
+            labels = ["the paper's spline (Harmony Search)", f"{args.free_knots} free knots per interval"]
+            plot_side_by_side([result, free], args.comparison, labels=labels)
+            print(f"\nside-by-side figure written to {args.comparison}")
+    print()
     return report(result, args)
 
 
 def report(result: Result, args: argparse.Namespace) -> int:
     """Intervals and peaks on stdout, the requested files, and the exit status."""
     print("interval times (s): " + "  ".join(f"{h:.6f}" for h in result.intervals))
+    if result.problem.n_free:
+        print(f"free knot positions ({result.problem.n_free} x {result.problem.n_joints}), row by row:")
+        for row in result.free_positions:
+            print("  " + "  ".join(f"{q:10.4f}" for q in row))
     print()
     print(format_limits_table(result, args.units))
     write_outputs(result, args)
@@ -87,9 +105,11 @@ def write_outputs(result: Result, args: argparse.Namespace) -> None:
 
 def solve_file(args: argparse.Namespace) -> int:
     problem, settings, units = load_problem_file(args.problem)
-    if args.method is not None and args.method != settings.get("method", "hs"):
+    if args.free_knots is not None:
+        problem = problem.with_free_knots(args.free_knots)
+    if args.method is not None and args.method != settings.get("method"):
         settings["method"] = args.method
-        if args.method == "sqp":
+        if args.method in LOCAL_METHODS:
             # The file's Harmony Search settings were for its own method: drop them.
             for key in (*HS_SETTINGS, "time_limit"):
                 settings.pop(key, None)
@@ -99,13 +119,14 @@ def solve_file(args: argparse.Namespace) -> int:
             settings[key] = value
     if args.units is None:
         args.units = units
-    if settings.get("method", "hs") != "sqp":
+    if settings.get("method") not in LOCAL_METHODS:
         defaults = HarmonyConfig()
         settings["progress"] = wants_progress(
             int(settings.get("iterations", defaults.iterations)), int(settings.get("runs", defaults.runs))
         )
     result = solve(problem, **settings)
-    print(f"{args.problem}: {problem.n_joints} joints, {problem.n_points} via-points, method {result.method}")
+    free = f", {problem.n_free} free knots" if problem.n_free else ""
+    print(f"{args.problem}: {problem.n_joints} joints, {problem.n_points} via-points{free}, method {result.method}")
     print(f"total time: {result.total_time:.8f} s  (feasible: {result.feasible}, {result.wall_time * 1e3:.1f} ms)")
     return report(result, args)
 
@@ -117,6 +138,15 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--iterations", type=int, default=HarmonyConfig().iterations, help="Harmony Search iterations")
     d.add_argument("--seed", type=int, default=0, help="random seed")
     d.add_argument("--plot", metavar="FILE", help="write the trajectory figure (PNG, PDF, SVG)")
+    d.add_argument(
+        "--free-knots",
+        dest="free_knots",
+        type=int,
+        default=4,
+        metavar="E",
+        help="also solve with E free knots per interval (default 4; 0: the paper's spline only)",
+    )
+    d.add_argument("--comparison", metavar="FILE", help="write the paper's motion and the free-knot one side by side")
     d.add_argument("--units", default="deg", help="unit of the joint positions, for labels (default: deg)")
     d.set_defaults(run=demo)
 
@@ -125,12 +155,21 @@ def build_parser() -> argparse.ArgumentParser:
         help="solve a problem file (TOML or JSON)",
         description="Solve a problem file. Keys: waypoints (rows are via-points), max_velocity, "
         "max_acceleration, max_jerk; optional min_position, max_position, time_weight, jerk_weight, "
-        "units, and a [solver] table of hstraj.solve settings. Flags override the file.",
+        "free_knots, units, and a [solver] table of hstraj.solve settings. Flags override the file.",
     )
     s.add_argument("problem", help="problem file, .toml or .json")
     s.add_argument("--iterations", type=int, help="Harmony Search iterations (default 200,000)")
     s.add_argument("--seed", type=int, help="random seed (default 0)")
-    s.add_argument("--method", choices=METHODS, help="hs (default), sqp, or hybrid")
+    s.add_argument(
+        "--method", choices=METHODS, help="hs (default), sqp, ipopt, or hybrid (the default with free knots)"
+    )
+    s.add_argument(
+        "--free-knots",
+        dest="free_knots",
+        type=int,
+        metavar="E",
+        help="free knots in every interval between via-points (shorter motions; default: the file's, else 0)",
+    )
     s.add_argument("--runs", type=int, help="independent searches in parallel; the best is kept")
     s.add_argument("--time-limit", dest="time_limit", type=float, metavar="SECONDS", help="stop the search there")
     s.add_argument("--output", metavar="FILE", help="write the result as JSON")
@@ -151,6 +190,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except HstrajError as err:  # bad input, the problem file's included; anything else is a bug
         print(f"hstraj: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:  # the reader left (`hstraj demo | head`): nothing to report
+        sys.stdout = open(os.devnull, "w")
+        return EXIT_OK
     except OSError as err:  # an output file that cannot be written
         print(f"hstraj: error: {err.filename or ''}: {err.strerror or err}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -2,13 +2,13 @@
 
 `plot_trajectory` lays out the paper's Figures 1 to 6 as one grid: a row per joint, columns
 position, velocity, acceleration and jerk against time, with the limits dashed and the knots
-marked (the extra knots hollow). `plot_convergence` draws the best total time against
+marked (the extra knots hollow, free knots as diamonds). `plot_convergence` draws the best total time against
 iteration.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING, Optional, Sequence
 
 import numpy as np
 
@@ -42,15 +42,18 @@ def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, uni
         ("acceleration", f"{units}/s²", s.acceleration, knots.acceleration, problem.max_acceleration),
         ("jerk", f"{units}/s³", s.jerk, knots.jerk, problem.max_jerk),
     ]
-    extra = trajectory.knot_kinds == "extra"
+    kinds = trajectory.knot_kinds
+    via, extra, free = kinds == "via", kinds == "extra", kinds == "free"
     for j in range(n):
         for c, (name, unit, values, at_knots, limit) in enumerate(columns):
             ax = axes[j, c]
             drawstyle = "steps-post" if name == "jerk" else "default"
             ax.plot(s.time, values[:, j], color="C0", lw=1.4, drawstyle=drawstyle)
             if name != "jerk":
-                ax.plot(trajectory.knot_times[~extra], at_knots[~extra, j], "o", color="C1", ms=4)
+                ax.plot(trajectory.knot_times[via], at_knots[via, j], "o", color="C1", ms=4)
                 ax.plot(trajectory.knot_times[extra], at_knots[extra, j], "o", mfc="white", mec="C1", ms=4)
+                if free.any():
+                    ax.plot(trajectory.knot_times[free], at_knots[free, j], "D", color="C2", ms=3.5)
             if limit is not None:
                 for sign in (1, -1):
                     ax.axhline(sign * limit[j], color="C3", ls="--", lw=0.9)
@@ -68,7 +71,11 @@ def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, uni
                 ax.set_xlabel("time (s)")
     fig.suptitle(
         f"clamped cubic spline trajectory, T = {trajectory.duration:.5f} s "
-        "(dots: via-points, hollow: extra knots, dashed: limits)"
+        + (
+            "(dots: via-points, hollow: extra knots, diamonds: free knots, dashed: limits)"
+            if free.any()
+            else "(dots: via-points, hollow: extra knots, dashed: limits)"
+        )
     )
     fig.tight_layout()
     if path is not None:
@@ -92,6 +99,55 @@ def plot_convergence(result: "Result", path: Optional[str] = None):
     ax.grid(alpha=0.3, which="both")
     if len(runs) <= 10:
         ax.legend()
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+    return fig
+
+
+def plot_side_by_side(results: "Sequence[Result]", path: Optional[str] = None, *, labels=None, samples: int = 2000):
+    """Motions of the same problem side by side, one column each: every joint's velocity,
+    acceleration and jerk as a fraction of its limit (dashed: the limits), and position, all
+    on one time axis, knots marked. Shows how much of the limits each motion uses."""
+    plt = _pyplot()
+    rows = [
+        ("position", None),
+        ("velocity", "max_velocity"),
+        ("acceleration", "max_acceleration"),
+        ("jerk", "max_jerk"),
+    ]
+    fig, axes = plt.subplots(len(rows), len(results), figsize=(6.5 * len(results), 9), sharex=True, squeeze=False)
+    longest = max(r.total_time for r in results)
+    for c, result in enumerate(results):
+        tr = result.trajectory
+        t = np.union1d(np.linspace(0.0, tr.duration, samples), tr.knot_times)
+        s = tr.sample(t)
+        values = {"position": s.position, "velocity": s.velocity, "acceleration": s.acceleration, "jerk": s.jerk}
+        label = labels[c] if labels else f"{result.method}, {result.problem.n_free} free knots"
+        for r, (name, limit) in enumerate(rows):
+            ax = axes[r, c]
+            y = values[name] / (getattr(result.problem, limit) if limit else 1.0)
+            for j in range(y.shape[1]):
+                ax.plot(
+                    t, y[:, j], lw=1.2, drawstyle="steps-post" if name == "jerk" else "default", label=f"joint {j + 1}"
+                )
+            if limit:
+                for sign in (1, -1):
+                    ax.axhline(sign, color="C3", ls="--", lw=0.9)
+                ax.set_ylim(-1.15, 1.15)
+            for tk, kind in zip(tr.knot_times, tr.knot_kinds):
+                ax.axvline(tk, color="0.6" if kind == "via" else "0.88", lw=0.8 if kind == "via" else 0.6, zorder=0)
+            ax.set_xlim(0, longest)
+            ax.grid(alpha=0.3)
+            if c == 0:
+                ax.set_ylabel(name if not limit else f"{name} / limit")
+            if r == 0:
+                ax.set_title(f"{label}: T = {result.total_time:.6f} s")
+            if r == len(rows) - 1:
+                ax.set_xlabel("time (s)")
+    axes[0, 0].legend(fontsize=7, ncol=2)
+    fig.suptitle("same via-points and limits (dark lines: via-points, light: other knots)")
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=110)

@@ -26,12 +26,50 @@ pub fn random_problem(seed: u64, n_joints: usize, n_points: usize) -> (Problem, 
 /// acceleration zero at both ends.
 pub fn dense_spline(problem: &Problem, joint: usize, h: &[f64]) -> Vec<[f64; 4]> {
     let m = problem.n_points();
-    let intervals = m + 1;
-    let n = m + 2;
+    let via = problem.joint_waypoints(joint);
+    // Via-point knots: 0, 2, 3, ..., n-3, n-1 (knots 1 and n-2 are the extra ones).
+    let mut knots: Vec<Option<f64>> = vec![None; m + 2];
+    knots[0] = Some(via[0]);
+    for p in 1..m - 1 {
+        knots[p + 1] = Some(via[p]);
+    }
+    knots[m + 1] = Some(via[m - 1]);
+    dense_spline_through(&knots, h)
+}
+
+/// The spec's knot layout with free knots, written out independently of the core:
+/// `via_1, X, F (counts[0]), via_2, F (counts[1]), ..., F (counts[m-2]), X, via_m`. Each entry
+/// is `Some(value)` for a knot with a given position (a via-point of joint j, or the free
+/// position from `free`, `(n_free, N)` knot-major) and `None` for the two extra knots.
+pub fn spec_knots(problem: &Problem, joint: usize, counts: &[usize], free: &[f64]) -> Vec<Option<f64>> {
+    let via = problem.joint_waypoints(joint);
+    let m = via.len();
+    let nj = problem.n_joints();
+    let mut knots = vec![Some(via[0]), None];
+    let mut f = 0;
+    for (interval, &count) in counts.iter().enumerate() {
+        for _ in 0..count {
+            knots.push(Some(free[f * nj + joint]));
+            f += 1;
+        }
+        if interval + 2 < m {
+            knots.push(Some(via[interval + 1]));
+        }
+    }
+    knots.push(None);
+    knots.push(Some(via[m - 1]));
+    knots
+}
+
+/// The dense formulation through knots with given positions (`None`: an extra knot, whose
+/// position the end conditions fix): positions at the given knots, position, velocity and
+/// acceleration continuous at the interior knots, velocity and acceleration zero at both ends.
+pub fn dense_spline_through(knots: &[Option<f64>], h: &[f64]) -> Vec<[f64; 4]> {
+    let intervals = knots.len() - 1;
+    assert_eq!(h.len(), intervals);
     let size = 4 * intervals;
     let mut a = DMatrix::<f64>::zeros(size, size);
     let mut b = DVector::<f64>::zeros(size);
-    let via = problem.joint_waypoints(joint);
     let mut row = 0;
     let mut put = |a: &mut DMatrix<f64>, b: &mut DVector<f64>, coeffs: &[(usize, f64)], rhs: f64| {
         for &(col, v) in coeffs {
@@ -40,16 +78,14 @@ pub fn dense_spline(problem: &Problem, joint: usize, h: &[f64]) -> Vec<[f64; 4]>
         b[row] = rhs;
         row += 1;
     };
-    // Via-point knots: 0, 2, 3, ..., n-3, n-1 (knots 1 and n-2 are the extra ones).
-    let via_knots: Vec<usize> = std::iter::once(0).chain(2..n - 2).chain(std::iter::once(n - 1)).collect();
-    assert_eq!(via_knots.len(), m);
-    for (p, &k) in via_knots.iter().enumerate() {
-        if k < n - 1 {
-            put(&mut a, &mut b, &[(4 * k, 1.0)], via[p]);
+    for (k, value) in knots.iter().enumerate() {
+        let Some(q) = *value else { continue };
+        if k < intervals {
+            put(&mut a, &mut b, &[(4 * k, 1.0)], q);
         } else {
             let i = intervals - 1;
             let t = h[i];
-            put(&mut a, &mut b, &[(4 * i, 1.0), (4 * i + 1, t), (4 * i + 2, t * t), (4 * i + 3, t * t * t)], via[p]);
+            put(&mut a, &mut b, &[(4 * i, 1.0), (4 * i + 1, t), (4 * i + 2, t * t), (4 * i + 3, t * t * t)], q);
         }
     }
     for (i, &t) in h.iter().enumerate().take(intervals - 1) {

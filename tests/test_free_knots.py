@@ -1,0 +1,163 @@
+"""Free knots through the Python API: validation, the layout, the reference optima of the
+paper's problem reached by the default method and feasible under dense sampling, every
+method, exports, and the continuation's invariance."""
+
+import json
+import pickle
+
+import numpy as np
+import pytest
+
+import hstraj
+from conftest import assert_respects_limits_densely
+from hstraj._continuation import INSERTIONS, insert_knots
+
+#: Reference optima of the paper's problem with e free knots per via-interval (problem.md).
+REFERENCE = {1: 7.874780, 2: 7.713157, 3: 7.670445, 4: 7.664579}
+
+
+def assert_feasible_densely(result):
+    assert_respects_limits_densely(result, samples=200_001)
+
+
+@pytest.fixture(scope="module")
+def paper_free():
+    return {e: hstraj.solve(hstraj.paper_problem().with_free_knots(e)) for e in REFERENCE}
+
+
+@pytest.mark.parametrize("e", sorted(REFERENCE))
+def test_the_default_method_reaches_the_reference_optimum(paper_free, e):
+    r = paper_free[e]
+    assert r.method == "hybrid" and r.success
+    assert r.total_time == pytest.approx(REFERENCE[e], rel=1e-6)
+    assert_feasible_densely(r)
+    # The continuation's record: every level no slower than the one before.
+    record = r.settings["continuation_total_times"]
+    assert len(record) == e + 1 and all(b <= a * (1 + 1e-9) for a, b in zip(record, record[1:]))
+
+
+def test_free_knot_results_carry_their_positions(paper_free):
+    r = paper_free[2]
+    p = r.problem
+    assert p.free_knots == (2, 2, 2) and p.n_free == 6 and p.n_knots == 12
+    assert r.free_positions.shape == (6, 6) and r.intervals.shape == (11,)
+    assert np.array_equal(r.x, np.concatenate([r.intervals, r.free_positions.ravel()]))
+    tr = r.trajectory
+    kinds = tr.knot_kinds
+    assert list(kinds) == ["via", "extra", "free", "free", "via", "free", "free", "via", "free", "free", "extra", "via"]
+    # Every knot in time order: the via-points where they belong, the free knots at theirs.
+    np.testing.assert_allclose(tr.knot_positions[kinds == "via"], p.waypoints, atol=1e-9)
+    np.testing.assert_allclose(tr.knot_positions[kinds == "free"], r.free_positions, atol=1e-9)
+    np.testing.assert_allclose(tr.sample(tr.knot_times[kinds == "free"]).position, r.free_positions, atol=1e-9)
+
+
+def test_free_knot_results_round_trip(paper_free, tmp_path):
+    r = paper_free[1]
+    back = hstraj.Result.from_json(r.to_json())
+    assert back == r and np.array_equal(back.free_positions, r.free_positions)
+    assert pickle.loads(pickle.dumps(r)) == r
+    assert pickle.loads(pickle.dumps(r.problem)) == r.problem
+    rows = r.trajectory.to_csv(tmp_path / "s.csv", dt=0.05)
+    assert rows == len(r.trajectory.sample_uniform(0.05))
+    msg = r.trajectory.to_joint_trajectory()
+    assert len(msg["points"]) == r.problem.n_knots
+    json.dumps(msg)
+
+
+@pytest.mark.parametrize("rule", sorted(INSERTIONS))
+def test_inserting_a_knot_on_the_curve_leaves_the_motion_unchanged(paper_free, rule):
+    # The continuation's premise: a knot inserted at the spline's own position there leaves
+    # the spline as it was (same duration, same states everywhere).
+    r = paper_free[1]
+    target = r.problem.with_free_knots(2)
+    z = insert_knots(r, target, INSERTIONS[rule])
+    assert z[: target.n_intervals].sum() == pytest.approx(r.total_time, rel=1e-12)
+    before = r.trajectory
+    after = target.trajectory(z[: target.n_intervals], z[target.n_intervals :].reshape(target.n_free, 6))
+    t = np.linspace(0, before.duration, 1001)
+    a, b = before.sample(t), after.sample(np.minimum(t, after.duration))
+    for q in ("position", "velocity", "acceleration"):
+        np.testing.assert_allclose(getattr(b, q), getattr(a, q), atol=1e-7)
+
+
+def test_every_method_works_with_free_knots():
+    p = hstraj.paper_problem().with_free_knots(1)
+    hs = hstraj.solve(p, method="hs", iterations=20_000)
+    assert hs.method == "hs" and hs.feasible and hs.free_positions.shape == (3, 6)
+    assert hs.total_time > REFERENCE[1]  # honest: the search alone does not reach it
+    for method in ("sqp", "ipopt"):
+        r = hstraj.solve(p, method=method)
+        assert r.method == method and r.total_time == pytest.approx(REFERENCE[1], rel=1e-6)
+        assert_feasible_densely(r)
+    # A start of the intervals alone puts the free knots at their default positions.
+    r = hstraj.solve(p, method="ipopt", x0=np.ones(p.n_intervals))
+    assert r.feasible
+
+
+def test_position_limits_hold_with_free_knots():
+    base = hstraj.paper_problem()
+    lo, hi = base.waypoints.min(axis=0) - 1.0, base.waypoints.max(axis=0) + 1.0
+    p = hstraj.Problem(
+        base.waypoints,
+        base.max_velocity,
+        base.max_acceleration,
+        base.max_jerk,
+        min_position=lo,
+        max_position=hi,
+        free_knots=1,
+    )
+    r = hstraj.solve(p)
+    assert r.feasible and r.evaluation.max_violation <= hstraj.FEASIBILITY_TOLERANCE
+    assert_feasible_densely(r)
+    assert np.all(r.free_positions >= lo - 1e-9) and np.all(r.free_positions <= hi + 1e-9)
+
+
+def test_the_time_jerk_objective_with_free_knots():
+    base = hstraj.paper_problem()
+    p = hstraj.Problem(
+        base.waypoints, base.max_velocity, base.max_acceleration, base.max_jerk, jerk_weight=0.01, free_knots=1
+    )
+    r = hstraj.solve(p, method="ipopt")
+    assert r.feasible
+    without = hstraj.solve(p.with_free_knots(0), method="ipopt")
+    assert r.fun <= without.fun * (1 + 1e-9)
+
+
+def test_uneven_counts_and_the_layout():
+    p = hstraj.paper_problem().with_free_knots([0, 2, 1])
+    assert p.free_knots == (0, 2, 1) and p.n_free == 3
+    assert list(p.knot_kinds) == ["via", "extra", "via", "free", "free", "via", "free", "extra", "via"]
+    assert p.default_free_positions.shape == (3, 6)
+    r = hstraj.solve(p)
+    assert r.feasible and r.total_time < 8.530954
+
+
+@pytest.mark.parametrize(
+    "value,error,fragment",
+    [
+        (-1, hstraj.InvalidArgumentError, "free_knots[0]"),
+        ([1, 1], hstraj.InvalidArgumentError, "free_knots must have length 3"),
+        ([1, 1, 2000], hstraj.InvalidArgumentError, "[0, 1000]"),
+        (1.5, hstraj.ArgumentTypeError, "integer"),
+        ("2", hstraj.ArgumentTypeError, "free_knots"),
+        (True, hstraj.ArgumentTypeError, "integer"),
+    ],
+)
+def test_bad_free_knots_are_refused(value, error, fragment):
+    with pytest.raises(error) as caught:
+        hstraj.paper_problem().with_free_knots(value)
+    assert fragment in str(caught.value)
+    assert caught.value.quantity == "free_knots"
+
+
+def test_bad_free_positions_are_refused():
+    p = hstraj.paper_problem().with_free_knots(1)
+    h = np.ones(p.n_intervals)
+    with pytest.raises(hstraj.InvalidArgumentError, match="free_positions must have length 18"):
+        p.evaluate(h, np.zeros((2, 6)))
+    with pytest.raises(hstraj.InvalidArgumentError, match=r"free_positions\[point 1, joint 2\] must be finite"):
+        bad = np.zeros((3, 6))
+        bad[1, 2] = np.nan
+        p.evaluate(h, bad)
+    with pytest.raises(hstraj.InvalidArgumentError, match="x must have length"):
+        hstraj.solve(p, method="sqp", x0=np.ones(p.n_intervals + 1))
