@@ -40,7 +40,7 @@ def paper_table(repeats: int) -> None:
         methods = ["hs", "hybrid", "sqp", "ipopt"]
         for method in methods:
             runs = 1 if (method == "sqp" and e >= 3) else repeats  # SLSQP is slow there
-            wall, r = timed(lambda method=method: hstraj.solve(problem, method=method), runs)
+            wall, r = timed(lambda method=method, problem=problem: hstraj.solve(problem, method=method), runs)
             assert r.feasible, (e, method)
             gap = r.total_time / REFERENCE[e] - 1
             print(f"| {e} | {method} | {r.total_time:.7f} | {gap:+.1e} | {wall * 1e3:.0f} ms |")
