@@ -57,7 +57,7 @@ def random_problem(seed: int, n_joints: int, n_points: int, free_knots: int) -> 
     )
 
 
-def random_starts(problem: hstraj.Problem, starts: int, seed: int):
+def random_restarts(problem: hstraj.Problem, starts: int, seed: int):
     """(best total time, wall time per start) of IPOPT from `starts` random points: shapes
     uniform in [0.2, 1] scaled to feasibility, free positions uniform in the via-point range."""
     rng = np.random.default_rng(seed)
@@ -87,7 +87,7 @@ def random_table(starts: int) -> None:
             problem = random_problem(2000 + case, joints, points, e)
             wall, r = timed(lambda problem=problem: hstraj.solve(problem), 1)
             assert r.feasible
-            times, walls = random_starts(problem, starts, seed=case)
+            times, walls = random_restarts(problem, starts, seed=1000 + case)
             best = min(times.min(), r.total_time)
             within = times[: max(1, int(np.searchsorted(np.cumsum(walls), wall, side="right")))]
             gap, budget_gap = r.total_time / best - 1, within.min() / best - 1

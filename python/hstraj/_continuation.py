@@ -81,6 +81,25 @@ def last(times: np.ndarray, first: int, last: int) -> int:
 #: Where each level's new knots go, one start each.
 INSERTIONS: Dict[str, Callable[[np.ndarray, int, int], int]] = {"longest": longest, "first": first, "last": last}
 
+#: Random starts added at the last level, up to `RANDOM_UP_TO` free knots per interval: on
+#: random problems with 1 and 2 the continuation and independent random starts each miss
+#: the best known optimum on a few problems, rarely the same ones, so the portfolio takes
+#: both; on the paper's problem with 3 and 4 they never won and cost 2.5 s (BENCHMARKS.md).
+RANDOM_STARTS, RANDOM_UP_TO = 6, 2
+
+
+def random_starts(problem: Problem, count: int, seed: int = 0) -> List[np.ndarray]:
+    """`count` decision vectors: shapes uniform in [0.2, 1] scaled to feasibility, free
+    positions uniform in each joint's via-point range; the same for the same seed."""
+    rng = np.random.default_rng(seed)
+    low, high = problem.waypoints.min(axis=0), problem.waypoints.max(axis=0)
+    out = []
+    for _ in range(count):
+        free = rng.uniform(low, high, size=(problem.n_free, problem.n_joints))
+        h = problem.scale_to_limits(rng.uniform(0.2, 1.0, problem.n_intervals), free)
+        out.append(problem.variables(h, free))
+    return out
+
 
 def continuation(problem: Problem, base: Result, method: str) -> Result:
     """The free-knot `problem` solved level by level from `base`, a result of the same
@@ -95,6 +114,8 @@ def continuation(problem: Problem, base: Result, method: str) -> Result:
         level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
         solver = IpoptSolver(level)
         starts = [naive_start(level)] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
+        if level is problem and max(counts) <= RANDOM_UP_TO:
+            starts += random_starts(level, RANDOM_STARTS)
         results = [solver.solve(z) for z in starts]
         nit += sum(r.nit for r in results)
         nfev += sum(r.nfev for r in results)
