@@ -161,3 +161,10 @@ def test_bad_free_positions_are_refused():
         p.evaluate(h, bad)
     with pytest.raises(hstraj.InvalidArgumentError, match="x must have length"):
         hstraj.solve(p, method="sqp", x0=np.ones(p.n_intervals + 1))
+
+
+def test_compare_handles_free_knots():
+    c = hstraj.compare(hstraj.paper_problem().with_free_knots(1), seeds=1, verbose=False)
+    assert c.paper is None  # the paper's figures are for its own spline
+    assert c.best_total_time == pytest.approx(REFERENCE[1], rel=1e-6)
+    assert c["hybrid (HS 200,000, then continuation)"].feasible

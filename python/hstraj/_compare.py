@@ -89,6 +89,7 @@ def _is_paper_problem(problem: Problem) -> bool:
         and np.array_equal(problem.max_jerk, PAPER_MAX_JERK)
         and problem.min_position is None
         and problem.jerk_weight == 0.0
+        and problem.n_free == 0
     )
 
 
@@ -104,8 +105,16 @@ def compare(problem: Problem, seeds: int = 20, *, verbose: bool = True) -> Compa
     plans = [
         ("HS, 10,000 iterations", dict(method="hs", iterations=10_000), count),
         ("HS, 200,000 iterations", dict(method="hs", iterations=200_000), count),
-        ("SQP (SLSQP, naive start)", dict(method="sqp"), 1),
-        ("hybrid (HS 200,000 + SLSQP)", dict(method="hybrid", iterations=200_000), count),
+        (
+            "SQP (continuation start, SLSQP polish)" if problem.n_free else "SQP (SLSQP, naive start)",
+            dict(method="sqp"),
+            1,
+        ),
+        (
+            "hybrid (HS 200,000, then continuation)" if problem.n_free else "hybrid (HS 200,000 + SLSQP)",
+            dict(method="hybrid", iterations=200_000),
+            count,
+        ),
     ]
     summaries = []
     for name, settings, repeats in plans:
