@@ -30,8 +30,10 @@ from ._problem import Problem
 from ._result import Result, Status
 
 #: IPOPT's tolerance on the scaled KKT conditions, its iteration cap, and its wall-time cap
-#: per solve (s): a start that leads nowhere (some do, on free-knot problems) costs little.
-TOL, MAX_ITER, MAX_WALL_TIME = 1e-12, 1000, 2.0
+#: per solve: 2 s plus 5 ms per variable, so that a start that leads nowhere (some do, on
+#: free-knot problems) costs little, and a large problem has the time it needs.
+TOL, MAX_ITER, MAX_WALL_TIME, WALL_TIME_PER_VARIABLE = 1e-12, 1000, 2.0, 5e-3
+EXPAND = True
 #: Smallest interval, relative to the start's mean interval. Where IPOPT would let two knots
 #: merge (intervals of 1e-6 s), the spline system is so ill-conditioned that the exact time
 #: scaling of the result misses by 1e-5 (measured on the paper's problem with 4 free knots);
@@ -47,8 +49,39 @@ def _casadi():
     return casadi
 
 
+def _interval_function():
+    """The constraints of one interval of one joint, as a small SX function that the model
+    maps over every interval and joint (casadi differentiates it once, not once per use):
+    start velocity and jerk as fractions of their limits, and for each side of the velocity
+    limit its certificate ``4 c0 (c2 + lam) - (c1 - lam)^2 >= 0`` and ``c2 + lam >= 0``, where
+    ``p(s) = c0 + c1 s + c2 s^2 = 1 -+ v(s) / VC`` on [0, 1]."""
+    ca = _casadi()
+    h, q0, q1, a0, a1, lam_up, lam_down, vc, jc = (ca.SX.sym(name) for name in "h q0 q1 a0 a1 lu ld vc jc".split())
+    v0 = (q1 - q0) / h - h * (2 * a0 + a1) / 6
+    out = [v0 / vc, (a1 - a0) / (h * jc)]
+    for sign, lam in ((1.0, lam_up), (-1.0, lam_down)):
+        c0 = 1 - sign * v0 / vc
+        c1 = -sign * a0 * h / vc
+        c2 = -sign * (a1 - a0) * h / (2 * vc)
+        out += [4 * c0 * (c2 + lam) - (c1 - lam) ** 2, c2 + lam]
+    return ca.Function("interval", [h, q0, q1, a0, a1, lam_up, lam_down, vc, jc], [ca.vertcat(*out)])
+
+
+def _continuity_function():
+    """Velocity continuity at one interior knot of one joint, in units of its acceleration
+    limit, as a small SX function the model maps over every knot and joint."""
+    ca = _casadi()
+    hl, hr, ql, q, qr, al, a, ar, ac = (ca.SX.sym(name) for name in "hl hr ql q qr al a ar ac".split())
+    residual = hl * al + 2 * (hl + hr) * a + hr * ar - 6 * ((qr - q) / hr - (q - ql) / hl)
+    return ca.Function("continuity", [hl, hr, ql, q, qr, al, a, ar, ac], [residual / ac])
+
+
 class _Model:
-    """The symbolic NLP of one problem: variables, constraints and their bounds."""
+    """The NLP of one problem: variables ``[h, free, a, lam_up, lam_down]`` (the free
+    positions, the interior knot accelerations and the certificates as column-major
+    (N, count) matrices), the constraints ``g`` and their bounds. Built from mapped small
+    functions in an MX graph: Python work and casadi's derivative work grow with the number
+    of distinct operations, not with the problem's size."""
 
     def __init__(self, problem: Problem) -> None:
         ca = _casadi()
@@ -56,78 +89,85 @@ class _Model:
         n, nj, nf = problem.n_knots, problem.n_joints, problem.n_free
         kinds = list(problem.knot_kinds)
         self.n, self.nj = n, nj
-        h = ca.SX.sym("h", n - 1)
-        free = ca.SX.sym("free", nf * nj)
-        inner = ca.SX.sym("a", (n - 2) * nj)
-        lam = ca.SX.sym("lam", 2 * (n - 1) * nj)
+        h = ca.MX.sym("h", n - 1)
+        free = ca.MX.sym("free", nj, nf)
+        inner = ca.MX.sym("a", nj, n - 2)
+        lam_up, lam_down = ca.MX.sym("lam_up", nj, n - 1), ca.MX.sym("lam_down", nj, n - 1)
         self.sizes = (n - 1, nf * nj, (n - 2) * nj, 2 * (n - 1) * nj)
-        w = problem.waypoints
-        vc, ac, jc = problem.max_velocity, problem.max_acceleration, problem.max_jerk
-
-        def a(k, j):
-            return 0 if k in (0, n - 1) else inner[(k - 1) * nj + j]
-
-        via = iter(range(problem.n_points))
-        free_index = iter(range(nf))
-        position = []
+        w = np.asarray(problem.waypoints, dtype=float)
+        zeros = ca.DM.zeros(nj, 1)
+        accelerations = ca.horzcat(zeros, inner, zeros)
+        via, f, columns = 0, 0, []
         for k, kind in enumerate(kinds):
             if kind == "via":
-                p = next(via)
-                position.append([float(w[p, j]) for j in range(nj)])
+                columns.append(ca.DM(w[via]))
+                via += 1
             elif kind == "free":
-                f = next(free_index)
-                position.append([free[f * nj + j] for j in range(nj)])
+                columns.append(free[:, f])
+                f += 1
             elif k == 1:
-                position.append([w[0, j] + h[0] ** 2 * a(1, j) / 6 for j in range(nj)])
+                columns.append(ca.DM(w[0]) + h[0] ** 2 * inner[:, 0] / 6)
             else:
-                position.append([w[-1, j] + h[n - 2] ** 2 * a(n - 2, j) / 6 for j in range(nj)])
-        g, lower, upper = [], [], []
+                columns.append(ca.DM(w[-1]) + h[n - 2] ** 2 * inner[:, n - 3] / 6)
+        positions = ca.horzcat(*columns)  # (N, n)
+        count = nj * (n - 1)
 
-        def add(expression, low, high):
-            g.append(expression)
-            lower.append(low)
-            upper.append(high)
+        def row(matrix):
+            return ca.reshape(matrix, 1, matrix.numel())
 
-        for j in range(nj):
-            scale = 1.0 / float(ac[j])
-            for k in range(1, n - 1):
-                # Velocity continuity at knot k, in units of the acceleration limit.
-                residual = (
-                    h[k - 1] * a(k - 1, j)
-                    + 2 * (h[k - 1] + h[k]) * a(k, j)
-                    + h[k] * a(k + 1, j)
-                    - 6
-                    * ((position[k + 1][j] - position[k][j]) / h[k] - (position[k][j] - position[k - 1][j]) / h[k - 1])
-                )
-                add(residual * scale, 0.0, 0.0)
-            for i in range(n - 1):
-                a0, a1, hi = a(i, j), a(i + 1, j), h[i]
-                v0 = (position[i + 1][j] - position[i][j]) / hi - hi * (2 * a0 + a1) / 6
-                if i > 0:
-                    add(v0 / float(vc[j]), -1.0, 1.0)
-                add((a1 - a0) / (hi * float(jc[j])), -1.0, 1.0)
-                for side, sign in enumerate((1.0, -1.0)):
-                    # p(s) = 1 - sign v(s) / VC >= 0 on [0, 1], v(s) = v0 + a0 h s + (a1 - a0) h s^2 / 2.
-                    c0 = 1 - sign * v0 / float(vc[j])
-                    c1 = -sign * a0 * hi / float(vc[j])
-                    c2 = -sign * (a1 - a0) * hi / (2 * float(vc[j]))
-                    lam_ = lam[(2 * i + side) * nj + j]
-                    add(4 * c0 * (c2 + lam_) - (c1 - lam_) ** 2, 0.0, ca.inf)
-                    add(c2 + lam_, 0.0, ca.inf)
-            if problem.min_position is not None:
-                low, high = float(problem.min_position[j]), float(problem.max_position[j])
-                for k, kind in enumerate(kinds):
-                    if kind != "via":
-                        add((position[k][j] - low) / (high - low), 0.0, 1.0)
+        intervals = ca.repmat(h.T, nj, 1)  # (N, n - 1)
+        limits = [
+            np.repeat(np.asarray(v, dtype=float)[:, None], n - 1, axis=1)
+            for v in (problem.max_velocity, problem.max_jerk)
+        ]
+        per_interval = _interval_function().map(count)(
+            row(intervals),
+            row(positions[:, :-1]),
+            row(positions[:, 1:]),
+            row(accelerations[:, :-1]),
+            row(accelerations[:, 1:]),
+            row(lam_up),
+            row(lam_down),
+            ca.DM(limits[0]).reshape((1, count)),
+            ca.DM(limits[1]).reshape((1, count)),
+        )  # (6, count), column i * N + j
+        knots = nj * (n - 2)
+        ac = np.repeat(np.asarray(problem.max_acceleration, dtype=float)[:, None], n - 2, axis=1)
+        continuity = _continuity_function().map(knots)(
+            row(intervals[:, :-1]),
+            row(intervals[:, 1:]),
+            row(positions[:, :-2]),
+            row(positions[:, 1:-1]),
+            row(positions[:, 2:]),
+            row(accelerations[:, :-2]),
+            row(accelerations[:, 1:-1]),
+            row(accelerations[:, 2:]),
+            ca.DM(ac).reshape((1, knots)),
+        )
+        # Grouped by kind: every start velocity, every jerk, then the certificates.
+        g = [continuity.T, ca.reshape(per_interval.T, -1, 1)]
+        # Bounds, in the order of `g`: continuity 0; per interval (column-major over the six
+        # rows): start velocity in [-1, 1] (the first interval starts at rest, so any value
+        # it has is 0), jerk in [-1, 1], certificates >= 0.
+        lower = [np.zeros(knots), np.concatenate([np.full(count, -1.0), np.full(count, -1.0), np.zeros(4 * count)])]
+        upper = [np.zeros(knots), np.concatenate([np.ones(count), np.ones(count), np.full(4 * count, np.inf)])]
+        if problem.min_position is not None:
+            low, high = np.asarray(problem.min_position, dtype=float), np.asarray(problem.max_position, dtype=float)
+            chosen = [k for k, kind in enumerate(kinds) if kind != "via"]
+            span = ca.DM(np.repeat((high - low)[:, None], len(chosen), axis=1))
+            base = ca.DM(np.repeat(low[:, None], len(chosen), axis=1))
+            g.append(ca.reshape((positions[:, chosen] - base) / span, -1, 1))
+            lower.append(np.zeros(nj * len(chosen)))
+            upper.append(np.ones(nj * len(chosen)))
         objective = problem.time_weight * nj * ca.sum1(h)
         if problem.jerk_weight:
-            jerk = sum((a(i + 1, j) - a(i, j)) ** 2 / h[i] for j in range(nj) for i in range(n - 1))
-            objective = objective + problem.jerk_weight * jerk
-        self.x = ca.vertcat(h, free, inner, lam)
+            jumps = accelerations[:, 1:] - accelerations[:, :-1]
+            objective = objective + problem.jerk_weight * ca.sum2(ca.sum1(jumps**2 / intervals))
+        self.x = ca.vertcat(h, ca.vec(free), ca.vec(inner), ca.vec(lam_up), ca.vec(lam_down))
         self.f = objective
         self.g = ca.vertcat(*g)
-        self.lbg, self.ubg = np.array(lower, dtype=float), np.array(upper, dtype=float)
-        self.velocity_limits = np.asarray(vc, dtype=float)
+        self.lbg, self.ubg = np.concatenate(lower), np.concatenate(upper)
+        self.velocity_limits = np.asarray(problem.max_velocity, dtype=float)
 
     def bounds(self, h_floor: float):
         nh, nfree, na, nlam = self.sizes
@@ -145,12 +185,12 @@ class _Model:
         q, a, h = tr.knot_positions, tr.knot_accelerations, np.diff(tr.knot_times)
         vc = self.velocity_limits
         v0 = (q[1:] - q[:-1]) / h[:, None] - h[:, None] * (2 * a[:-1] + a[1:]) / 6
-        lam = np.empty((len(h), 2, self.nj))
-        for side, sign in enumerate((1.0, -1.0)):
+        lam = []
+        for sign in (1.0, -1.0):
             c0 = 1 - sign * v0 / vc
             c1 = -sign * a[:-1] * h[:, None] / vc
-            lam[:, side, :] = np.maximum(0.0, c1 + 2 * c0)
-        return np.concatenate([z, a[1:-1].ravel(), lam.ravel()])
+            lam.append(np.maximum(0.0, c1 + 2 * c0).ravel())  # (interval, joint): column-major (N, n - 1)
+        return np.concatenate([z, a[1:-1].ravel(), *lam])
 
 
 class IpoptSolver:
@@ -160,7 +200,7 @@ class IpoptSolver:
         ca = _casadi()
         self.problem = problem
         self.model = _Model(problem)
-        self._objective_unit = ca.SX.sym("unit")
+        self._objective_unit = ca.MX.sym("unit")
         self.solver = ca.nlpsol(
             "hstraj",
             "ipopt",
@@ -171,7 +211,9 @@ class IpoptSolver:
                 "print_time": False,
                 "ipopt.tol": TOL,
                 "ipopt.max_iter": MAX_ITER,
-                "ipopt.max_wall_time": MAX_WALL_TIME,
+                "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
+                # Built as MX (cheap to build and differentiate), evaluated as SX (fast).
+                "expand": EXPAND,
             },
         )
 
