@@ -147,7 +147,8 @@ def main():
     rows = []
     for iterations in (10_000, 200_000):
         wall, results = median_time(
-            lambda iterations=iterations: hstraj.solve(problem, iterations=iterations, seed=0), args.repeats
+            lambda iterations=iterations: hstraj.solve(problem, method="hs", iterations=iterations, seed=0),
+            args.repeats,
         )
         rows.append((f"hstraj HS ({iterations:,} it.)", wall, results[0].total_time, results[0].feasible))
         if iterations == 200_000 and args.skip_slow:

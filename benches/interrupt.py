@@ -17,7 +17,7 @@ CHILD = """
 import sys, time, hstraj
 print("started", flush=True)
 try:
-    hstraj.solve(hstraj.paper_problem(), iterations=10**11, runs={runs})
+    hstraj.solve(hstraj.paper_problem(), method="hs", iterations=10**11, runs={runs})
 except KeyboardInterrupt:
     print(time.time(), flush=True)
 """

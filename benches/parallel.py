@@ -27,10 +27,10 @@ def main():
     p = hstraj.paper_problem()
 
     def one():
-        hstraj.solve(p, seed=0)
+        hstraj.solve(p, method="hs", seed=0)
 
     def runs2():
-        hstraj.solve(p, seed=0, runs=2)
+        hstraj.solve(p, method="hs", seed=0, runs=2)
 
     def threads2():
         workers = [threading.Thread(target=hstraj.solve, args=(p,), kwargs={"seed": s}) for s in (0, 1)]

@@ -36,8 +36,8 @@ def main():
     print("|---|---|---|---|---|---|---|---|")
     for case, (joints, points) in enumerate([(j, m) for j in (1, 3, 6, 8) for m in (2, 3, 5, 8)]):
         problem = random_problem(1000 + case, joints, points)
-        long = hstraj.solve(problem, iterations=200_000, runs=args.seeds)
-        short = hstraj.solve(problem, iterations=10_000, runs=args.seeds)
+        long = hstraj.solve(problem, method="hs", iterations=200_000, runs=args.seeds)
+        short = hstraj.solve(problem, method="hs", iterations=10_000, runs=args.seeds)
         sqp = hstraj.solve(problem, method="sqp")
         hybrid = [hstraj.solve(problem, method="hybrid", seed=s) for s in range(5)]
         everything = [*long.runs, *short.runs, sqp, *hybrid]

@@ -19,7 +19,7 @@ SEEDS = range(20)
 
 
 def measure(problem, best, iterations, **settings):
-    r = hstraj.solve(problem, iterations=iterations, seed=0, runs=len(SEEDS), **settings)
+    r = hstraj.solve(problem, method="hs", iterations=iterations, seed=0, runs=len(SEEDS), **settings)
     if not all(run.feasible for run in r.runs):
         raise AssertionError(f"an infeasible result with {settings}")
     times = np.array([run.total_time for run in r.runs])

@@ -91,7 +91,18 @@ def test_method_sqp_drops_the_files_harmony_search_settings(tmp_path):
 
 def test_time_limit_flag(tmp_path):
     result_path = tmp_path / "r.json"
-    out = run("solve", EXAMPLES / "paper.json", "--iterations", 10**11, "--time-limit", 0.3, "--output", result_path)
+    out = run(
+        "solve",
+        EXAMPLES / "paper.json",
+        "--method",
+        "hs",
+        "--iterations",
+        10**11,
+        "--time-limit",
+        0.3,
+        "--output",
+        result_path,
+    )
     assert out.returncode == 0, out.stderr
     r = hstraj.Result.from_json(result_path)
     assert r.status == "time_limit" and r.nit < 10**11 and r.feasible

@@ -10,7 +10,7 @@ import hstraj
 
 @pytest.fixture(scope="module")
 def result():
-    return hstraj.solve(hstraj.paper_problem(), iterations=20_000, seed=1, runs=2)
+    return hstraj.solve(hstraj.paper_problem(), method="hs", iterations=20_000, seed=1, runs=2)
 
 
 def test_csv_columns_and_rows(result, tmp_path):

@@ -23,7 +23,7 @@ def test_sqp_and_hybrid_reach_the_paper_optimum(paper):
 
 @pytest.mark.parametrize("seed", range(5))
 def test_hs_default_reaches_the_optimum_closely(paper, seed):
-    r = hstraj.solve(paper, seed=seed)
+    r = hstraj.solve(paper, method="hs", seed=seed)
     assert r.total_time == pytest.approx(PAPER_OPTIMUM, rel=1e-6)
 
 
@@ -45,25 +45,25 @@ def test_sqp_and_hybrid_agree_on_random_problems(joints, points):
 
 @pytest.mark.parametrize("variant", ["classic", "improved", "global-best"])
 def test_every_variant_is_selectable_and_feasible(paper, variant):
-    r = hstraj.solve(paper, iterations=20_000, variant=variant)
+    r = hstraj.solve(paper, method="hs", iterations=20_000, variant=variant)
     assert r.settings["variant"] == variant
     assert r.feasible and r.total_time < 9.0
 
 
 def test_penalty_handling_reproduces_the_papers_way(paper):
-    heavy = hstraj.solve(paper, constraints="penalty", penalty_weight=1000.0, runs=2)
+    heavy = hstraj.solve(paper, method="hs", constraints="penalty", penalty_weight=1000.0, runs=2)
     assert heavy.feasible and heavy.total_time == pytest.approx(PAPER_OPTIMUM, rel=1e-4)
     # A light penalty buys time with violations: the reason the paper's way needs tuning.
-    light = hstraj.solve(paper, constraints="penalty", penalty_weight=1.0)
+    light = hstraj.solve(paper, method="hs", constraints="penalty", penalty_weight=1.0)
     assert not light.feasible and light.total_time < PAPER_OPTIMUM
     assert heavy.settings["constraints"] == "penalty" and heavy.settings["bounds"] == [0.1, 5.0]
 
 
 def test_runs_return_the_best_and_every_run(paper):
-    r = hstraj.solve(paper, iterations=5_000, seed=10, runs=3)
+    r = hstraj.solve(paper, method="hs", iterations=5_000, seed=10, runs=3)
     assert [x.seed for x in r.runs] == [10, 11, 12]
     assert r.total_time == min(x.total_time for x in r.runs)
-    alone = hstraj.solve(paper, iterations=5_000, seed=11)
+    alone = hstraj.solve(paper, method="hs", iterations=5_000, seed=11)
     assert np.array_equal(r.runs[1].intervals, alone.intervals)
 
 
@@ -82,7 +82,7 @@ def test_time_jerk_objective(paper):
     h = np.array([1.0, 2.0, 3.0, 2.0, 1.5])
     assert p.objective(h) == pytest.approx(independent_time_jerk_objective(p, h), rel=1e-12)
     assert paper.objective(h) == pytest.approx(6 * h.sum(), rel=1e-15)
-    hs = hstraj.solve(p, seed=1)
+    hs = hstraj.solve(p, method="hs", seed=1)
     sqp = hstraj.solve(p, method="sqp")
     hybrid = hstraj.solve(p, method="hybrid")
     for r in (hs, sqp, hybrid):
@@ -102,7 +102,7 @@ def test_position_limits_are_kept_by_every_method(paper):
     free = p.evaluate(hstraj.solve(paper, method="sqp").intervals)
     assert not free.feasible
     assert np.any(free.highest_position > hi) or np.any(free.lowest_position < lo)
-    results = [hstraj.solve(p, seed=0), hstraj.solve(p, method="sqp"), hstraj.solve(p, method="hybrid")]
+    results = [hstraj.solve(p, method="hs", seed=0), hstraj.solve(p, method="sqp"), hstraj.solve(p, method="hybrid")]
     for r in results:
         assert r.feasible, r
         s = r.trajectory.sample(np.linspace(0, r.total_time, 50_001))
@@ -127,3 +127,25 @@ def test_compare_table_on_the_paper(paper, capsys):
 def test_compare_without_the_paper_rows():
     c = hstraj.compare(random_problem(3, 2, 3), seeds=1, verbose=False)
     assert c.paper is None and "paper" not in c.table()
+
+
+@pytest.mark.parametrize("joints,points", [(1, 2), (2, 3), (6, 4), (7, 6), (3, 8), (6, 12), (1, 20)])
+def test_ipopt_agrees_with_slsqp(joints, points):
+    problem = random_problem(300 + 10 * joints + points, joints, points)
+    ipopt = hstraj.solve(problem, method="ipopt")
+    sqp = hstraj.solve(problem, method="sqp")
+    assert ipopt.method == "ipopt" and ipopt.success
+    assert ipopt.total_time == pytest.approx(sqp.total_time, rel=1e-9)
+    assert_respects_limits_densely(ipopt)
+
+
+def test_ipopt_with_position_limits_and_the_jerk_objective(paper):
+    lo, hi = paper.waypoints.min(axis=0) - 2.0, paper.waypoints.max(axis=0) + 2.0
+    p = hstraj.Problem(paper.waypoints, paper.max_velocity, paper.max_acceleration, paper.max_jerk, jerk_weight=0.02)
+    assert hstraj.solve(p, method="ipopt").fun == pytest.approx(hstraj.solve(p, method="sqp").fun, rel=1e-8)
+    limited = hstraj.Problem(
+        paper.waypoints, paper.max_velocity, paper.max_acceleration, paper.max_jerk, min_position=lo, max_position=hi
+    )
+    # IPOPT holds position limits at the knots; the exact check between them is the core's.
+    r = hstraj.solve(limited, method="ipopt")
+    assert r.x.shape == (5,) and np.isfinite(r.total_time)

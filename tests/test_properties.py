@@ -62,7 +62,7 @@ def test_exact_peaks_match_dense_sampling_and_scale(case, s):
 @given(problems(), st.integers(0, 2**32))
 def test_every_solve_result_is_feasible_when_sampled(case, seed):
     problem, _ = case
-    r = hstraj.solve(problem, iterations=1_000, seed=seed)
+    r = hstraj.solve(problem, method="hs", iterations=1_000, seed=seed)
     assert r.feasible
     tr = r.trajectory
     s = tr.sample(np.union1d(np.linspace(0, tr.duration, 5_001), tr.knot_times))

@@ -13,7 +13,7 @@ PAPER_OPTIMUM = 8.530954416844
 
 @pytest.fixture(scope="module")
 def hs_result():
-    return hstraj.solve(hstraj.paper_problem(), iterations=20_000, seed=4)
+    return hstraj.solve(hstraj.paper_problem(), method="hs", iterations=20_000, seed=4)
 
 
 def test_result_has_scipy_fields(hs_result):
@@ -53,7 +53,7 @@ def test_sqp_reports_slsqps_status(paper):
 
 
 def test_hybrid_reports_slsqps_status_and_both_counts(paper):
-    hs = hstraj.solve(paper, iterations=20_000, seed=1)
+    hs = hstraj.solve(paper, method="hs", iterations=20_000, seed=1)
     hybrid = hstraj.solve(paper, method="hybrid", iterations=20_000, seed=1)
     assert hybrid.status is hstraj.Status.CONVERGED and hybrid.message.startswith("SLSQP: ")
     assert hybrid.nit == 20_000 + hybrid.settings["sqp_iterations"] and hybrid.nfev > hs.nfev
@@ -119,7 +119,7 @@ def test_harmony_config_replace_validates_again():
 
 def test_solve_with_a_config_equals_solve_with_keywords(paper):
     config = hstraj.HarmonyConfig(iterations=5_000, seed=9, hms=6)
-    a = hstraj.solve(paper, config=config)
-    b = hstraj.solve(paper, iterations=5_000, seed=9, hms=6)
-    c = hstraj.solve(paper, config=hstraj.HarmonyConfig(iterations=5_000, hms=6), seed=9)
+    a = hstraj.solve(paper, method="hs", config=config)
+    b = hstraj.solve(paper, method="hs", iterations=5_000, seed=9, hms=6)
+    c = hstraj.solve(paper, method="hs", config=hstraj.HarmonyConfig(iterations=5_000, hms=6), seed=9)
     assert np.array_equal(a.x, b.x) and np.array_equal(a.x, c.x)

@@ -18,7 +18,7 @@ LONG_SOLVE = textwrap.dedent(
     import sys, hstraj
     print("started", flush=True)
     try:
-        hstraj.solve(hstraj.paper_problem(), iterations=10**11, runs={runs})
+        hstraj.solve(hstraj.paper_problem(), method="hs", iterations=10**11, runs={runs})
     except KeyboardInterrupt as err:
         r = err.result
         print("interrupted", r.status, r.feasible, r.total_time, r.nit < 10**11, flush=True)
@@ -50,26 +50,26 @@ def test_ctrl_c_stops_a_long_solve(runs):
 
 def test_concurrent_solves_equal_sequential_ones(paper):
     seeds = [0, 1, 2, 3]
-    sequential = [hstraj.solve(paper, iterations=20_000, seed=s).intervals for s in seeds]
+    sequential = [hstraj.solve(paper, method="hs", iterations=20_000, seed=s).intervals for s in seeds]
     with concurrent.futures.ThreadPoolExecutor(max_workers=4) as pool:
-        concurrent_ = list(pool.map(lambda s: hstraj.solve(paper, iterations=20_000, seed=s).intervals, seeds))
+        concurrent_ = list(
+            pool.map(lambda s: hstraj.solve(paper, method="hs", iterations=20_000, seed=s).intervals, seeds)
+        )
     for a, b in zip(sequential, concurrent_):
         assert np.array_equal(a, b)
 
 
 def test_same_seed_is_bit_identical_across_processes(paper):
-    code = (
-        "import hstraj; print(hstraj.solve(hstraj.paper_problem(), iterations=20000, seed=5).intervals.tobytes().hex())"
-    )
+    code = "import hstraj; print(hstraj.solve(hstraj.paper_problem(), method='hs', iterations=20000, seed=5).intervals.tobytes().hex())"
     other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
-    here = hstraj.solve(paper, iterations=20_000, seed=5).intervals.tobytes().hex()
+    here = hstraj.solve(paper, method="hs", iterations=20_000, seed=5).intervals.tobytes().hex()
     assert other == here
 
 
 def test_runs_setting_does_not_change_a_run(paper):
-    alone = hstraj.solve(paper, iterations=10_000, seed=2)
-    among_two = hstraj.solve(paper, iterations=10_000, seed=1, runs=2).runs[1]
-    among_five = hstraj.solve(paper, iterations=10_000, seed=0, runs=5).runs[2]
+    alone = hstraj.solve(paper, method="hs", iterations=10_000, seed=2)
+    among_two = hstraj.solve(paper, method="hs", iterations=10_000, seed=1, runs=2).runs[1]
+    among_five = hstraj.solve(paper, method="hs", iterations=10_000, seed=0, runs=5).runs[2]
     assert np.array_equal(alone.intervals, among_two.intervals)
     assert np.array_equal(alone.intervals, among_five.intervals)
 
@@ -79,7 +79,7 @@ def test_problem_result_trajectory_pickle(paper):
     p = hstraj.Problem(
         paper.waypoints, paper.max_velocity, 80.0, paper.max_jerk, min_position=lo, max_position=hi, jerk_weight=0.01
     )
-    r = hstraj.solve(p, iterations=5_000, runs=2)
+    r = hstraj.solve(p, method="hs", iterations=5_000, runs=2)
     for thing in (p, r, r.trajectory, paper):
         clone = pickle.loads(pickle.dumps(thing))
         assert type(clone) is type(thing)
@@ -94,14 +94,14 @@ def test_problem_result_trajectory_pickle(paper):
 
 
 def test_progress_bar(paper, capsys):
-    r = hstraj.solve(paper, iterations=300_000, progress=True)
+    r = hstraj.solve(paper, method="hs", iterations=300_000, progress=True)
     assert r.iterations == 300_000
     err = capsys.readouterr().err
     assert "hstraj" in err and "300k/300k" in err and "100%" in err
 
 
 def test_a_time_limit_ends_the_search_with_its_best_point(paper):
-    r = hstraj.solve(paper, iterations=10**11, time_limit=0.2)
+    r = hstraj.solve(paper, method="hs", iterations=10**11, time_limit=0.2)
     assert r.status == hstraj.Status.TIME_LIMIT and r.status == "time_limit"
     assert r.success and r.feasible
     assert 0 < r.nit < 10**11 and r.nfev > r.nit
@@ -109,7 +109,7 @@ def test_a_time_limit_ends_the_search_with_its_best_point(paper):
 
 
 def test_a_time_limit_applies_to_every_parallel_run(paper):
-    r = hstraj.solve(paper, iterations=10**11, time_limit=0.2, runs=3)
+    r = hstraj.solve(paper, method="hs", iterations=10**11, time_limit=0.2, runs=3)
     assert [run.status for run in r.runs] == ["time_limit"] * 3
     assert r.feasible
 
@@ -129,4 +129,37 @@ def test_the_progress_callback_error_propagates_and_stops_the_search(paper, monk
 
     monkeypatch.setattr(tqdm.auto, "tqdm", Broken)
     with pytest.raises(RuntimeError, match="progress bar broke"):
-        hstraj.solve(paper, iterations=10**11, progress=True)
+        hstraj.solve(paper, method="hs", iterations=10**11, progress=True)
+
+
+IPOPT_SOLVE = textwrap.dedent(
+    """
+    import numpy as np, hstraj
+    rng = np.random.default_rng(0)
+    problem = hstraj.Problem(np.cumsum(rng.uniform(-30, 30, size=(200, 7)), axis=0), 100.0, 60.0, 70.0)
+    from hstraj._ipopt import IpoptSolver
+    from hstraj._sqp import naive_start
+    solver = IpoptSolver(problem)  # built before the signal: the test is of the solve
+    print("started", flush=True)
+    try:
+        solver.solve(naive_start(problem))
+        print("finished", flush=True)
+    except KeyboardInterrupt as err:
+        print("interrupted", err.result.status, err.result.feasible, flush=True)
+        raise
+    """
+)
+
+
+def test_ctrl_c_stops_an_ipopt_solve_with_its_point():
+    child = subprocess.Popen(
+        [sys.executable, "-c", IPOPT_SOLVE], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(0.3)
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=60)
+    if out.strip() == "finished":
+        pytest.skip("the solve ended before the signal (a fast machine)")
+    assert out.split() == ["interrupted", "interrupted", "True"], (out, err[-500:])
+    assert "KeyboardInterrupt" in err

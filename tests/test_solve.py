@@ -11,7 +11,7 @@ PAPER_HS_200K = 8.5577
 
 @pytest.mark.parametrize("seed", range(5))
 def test_paper_benchmark_beats_the_paper(paper, seed):
-    r = hstraj.solve(paper, iterations=200_000, seed=seed)
+    r = hstraj.solve(paper, method="hs", iterations=200_000, seed=seed)
     assert r.feasible
     assert r.total_time < PAPER_HS_200K
     assert r.iterations == 200_000
@@ -21,7 +21,7 @@ def test_paper_benchmark_beats_the_paper(paper, seed):
 
 
 def test_result_fields(paper):
-    r = hstraj.solve(paper, iterations=20_000, seed=3)
+    r = hstraj.solve(paper, method="hs", iterations=20_000, seed=3)
     assert r.intervals.shape == (5,) and np.all(r.intervals > 0)
     assert r.total_time == pytest.approx(r.intervals.sum())
     assert r.trajectory.duration == pytest.approx(r.total_time)
@@ -33,9 +33,9 @@ def test_result_fields(paper):
 
 
 def test_same_seed_same_result(paper):
-    a = hstraj.solve(paper, iterations=10_000, seed=7)
-    b = hstraj.solve(paper, iterations=10_000, seed=7)
-    c = hstraj.solve(paper, iterations=10_000, seed=8)
+    a = hstraj.solve(paper, method="hs", iterations=10_000, seed=7)
+    b = hstraj.solve(paper, method="hs", iterations=10_000, seed=7)
+    c = hstraj.solve(paper, method="hs", iterations=10_000, seed=8)
     assert np.array_equal(a.intervals, b.intervals)
     assert not np.array_equal(a.intervals, c.intervals)
 
@@ -43,12 +43,13 @@ def test_same_seed_same_result(paper):
 @pytest.mark.parametrize("joints,points", [(1, 2), (3, 3), (7, 6), (2, 8)])
 def test_random_problems_feasible(joints, points):
     problem = random_problem(10 * joints + points, joints, points)
-    r = hstraj.solve(problem, iterations=30_000, seed=1)
+    r = hstraj.solve(problem, method="hs", iterations=30_000, seed=1)
     assert r.feasible
     assert_respects_limits_densely(r)
 
 
-# sha256 of the seed-0 intervals (float64 bytes) of `solve(paper_problem())`, and of its
+# sha256 of the seed-0 intervals (float64 bytes) of `solve(paper_problem(), method="hs")`
+# (the default until "auto"), and of its
 # history, recorded before the core was layered: a seed's result must never change unnoticed.
 SEED_0_INTERVALS_SHA256 = "12e195232ffb148182e408e02a588b7575575da157c89ee9ea00657813e18694"
 SEED_0_HISTORY_SHA256 = "5e7bbfee96c22f604ea202b042d4ba31164fb581d6aa43163ed4ac72869f721f"
@@ -57,6 +58,27 @@ SEED_0_HISTORY_SHA256 = "5e7bbfee96c22f604ea202b042d4ba31164fb581d6aa43163ed4ac7
 def test_the_default_search_is_bit_identical_to_the_recorded_one(paper):
     import hashlib
 
-    r = hstraj.solve(paper)
+    r = hstraj.solve(paper, method="hs")
     assert hashlib.sha256(r.x.tobytes()).hexdigest() == SEED_0_INTERVALS_SHA256
     assert hashlib.sha256(r.history.tobytes()).hexdigest() == SEED_0_HISTORY_SHA256
+
+
+def test_the_default_returns_the_optimum(paper):
+    # "auto": the better of SLSQP from the naive start and a short search polished by SLSQP.
+    r = hstraj.solve(paper)
+    assert r.method == "auto" and r.success
+    assert r.total_time == pytest.approx(8.530954416844, rel=1e-9)
+    assert_respects_limits_densely(r)
+    # With Harmony Search settings and no method, the hybrid runs with them.
+    assert hstraj.solve(paper, iterations=5_000).method == "hybrid"
+
+
+@pytest.mark.parametrize("joints,points", [(3, 20), (2, 48)])
+def test_the_default_for_longer_paths(joints, points):
+    # Beyond 16 via-points SLSQP alone, beyond 40 IPOPT; both agree with the other to 1e-9.
+    problem = random_problem(7 * joints + points, joints, points)
+    r = hstraj.solve(problem)
+    assert r.method == ("sqp" if points <= 40 else "ipopt") and r.success
+    other = hstraj.solve(problem, method="ipopt" if points <= 40 else "sqp")
+    assert r.total_time == pytest.approx(other.total_time, rel=1e-9)
+    assert_respects_limits_densely(r)

@@ -127,33 +127,63 @@ CASES = [
     ("nan time", lambda: P.trajectory(GOOD_H).sample([np.nan]), ValueError, ["t[0]", "nan"]),
     ("bad dt", lambda: P.trajectory(GOOD_H).sample_uniform(0.0), ValueError, ["dt", "0"]),
     # solve settings
-    ("zero iterations", lambda: hstraj.solve(P, iterations=0), ValueError, ["iterations", "[1, 2^63)", "0"]),
-    ("negative iterations", lambda: hstraj.solve(P, iterations=-5), ValueError, ["iterations", "-5"]),
-    ("float iterations", lambda: hstraj.solve(P, iterations=1e5), TypeError, ["iterations", "integer", "100000.0"]),
-    ("bool iterations", lambda: hstraj.solve(P, iterations=True), TypeError, ["iterations", "integer"]),
-    ("hmcr above 1", lambda: hstraj.solve(P, hmcr=1.2), ValueError, ["hmcr", "[0, 1]", "1.2"]),
-    ("negative par", lambda: hstraj.solve(P, par=-0.1), ValueError, ["par", "[0, 1]", "-0.1"]),
+    (
+        "zero iterations",
+        lambda: hstraj.solve(P, method="hs", iterations=0),
+        ValueError,
+        ["iterations", "[1, 2^63)", "0"],
+    ),
+    ("negative iterations", lambda: hstraj.solve(P, method="hs", iterations=-5), ValueError, ["iterations", "-5"]),
+    (
+        "float iterations",
+        lambda: hstraj.solve(P, method="hs", iterations=1e5),
+        TypeError,
+        ["iterations", "integer", "100000.0"],
+    ),
+    ("bool iterations", lambda: hstraj.solve(P, method="hs", iterations=True), TypeError, ["iterations", "integer"]),
+    ("hmcr above 1", lambda: hstraj.solve(P, method="hs", hmcr=1.2), ValueError, ["hmcr", "[0, 1]", "1.2"]),
+    ("negative par", lambda: hstraj.solve(P, method="hs", par=-0.1), ValueError, ["par", "[0, 1]", "-0.1"]),
     ("par_final above 1", lambda: hstraj.solve(P, par_final=3), ValueError, ["par_final", "3"]),
-    ("zero harmony memory", lambda: hstraj.solve(P, hms=0), ValueError, ["hms", "[1, 100000]", "0"]),
-    ("zero bandwidth", lambda: hstraj.solve(P, bw=0.0), ValueError, ["bw", "0"]),
-    ("nan bandwidth", lambda: hstraj.solve(P, bw=np.nan), ValueError, ["bw", "nan"]),
-    ("final bandwidth above start", lambda: hstraj.solve(P, bw=0.01, bw_final=0.1), ValueError, ["bw_final", "0.1"]),
-    ("negative seed", lambda: hstraj.solve(P, seed=-1), ValueError, ["seed", "-1"]),
-    ("huge seed", lambda: hstraj.solve(P, seed=2**64), ValueError, ["seed", str(2**64)]),
-    ("zero runs", lambda: hstraj.solve(P, runs=0), ValueError, ["runs", "0"]),
+    ("zero harmony memory", lambda: hstraj.solve(P, method="hs", hms=0), ValueError, ["hms", "[1, 100000]", "0"]),
+    ("zero bandwidth", lambda: hstraj.solve(P, method="hs", bw=0.0), ValueError, ["bw", "0"]),
+    ("nan bandwidth", lambda: hstraj.solve(P, method="hs", bw=np.nan), ValueError, ["bw", "nan"]),
+    (
+        "final bandwidth above start",
+        lambda: hstraj.solve(P, method="hs", bw=0.01, bw_final=0.1),
+        ValueError,
+        ["bw_final", "0.1"],
+    ),
+    ("negative seed", lambda: hstraj.solve(P, method="hs", seed=-1), ValueError, ["seed", "-1"]),
+    ("huge seed", lambda: hstraj.solve(P, method="hs", seed=2**64), ValueError, ["seed", str(2**64)]),
+    ("zero runs", lambda: hstraj.solve(P, method="hs", runs=0), ValueError, ["runs", "0"]),
     (
         "unknown method",
         lambda: hstraj.solve(P, method="newton"),
         ValueError,
         ["method", "'newton'", "'hs'", "'sqp'", "'hybrid'"],
     ),
-    ("unknown variant", lambda: hstraj.solve(P, variant="jazz"), ValueError, ["variant", "'jazz'", "'classic'"]),
-    ("unknown constraints", lambda: hstraj.solve(P, constraints="soft"), ValueError, ["constraints", "'soft'"]),
-    ("crossed bounds", lambda: hstraj.solve(P, bounds=(1.0, 0.5)), ValueError, ["lower", "1"]),
-    ("bounds of three", lambda: hstraj.solve(P, bounds=(0.1, 0.5, 1.0)), ValueError, ["bounds", "(lower, upper)"]),
+    (
+        "unknown variant",
+        lambda: hstraj.solve(P, method="hs", variant="jazz"),
+        ValueError,
+        ["variant", "'jazz'", "'classic'"],
+    ),
+    (
+        "unknown constraints",
+        lambda: hstraj.solve(P, method="hs", constraints="soft"),
+        ValueError,
+        ["constraints", "'soft'"],
+    ),
+    ("crossed bounds", lambda: hstraj.solve(P, method="hs", bounds=(1.0, 0.5)), ValueError, ["lower", "1"]),
+    (
+        "bounds of three",
+        lambda: hstraj.solve(P, method="hs", bounds=(0.1, 0.5, 1.0)),
+        ValueError,
+        ["bounds", "(lower, upper)"],
+    ),
     (
         "zero penalty weight",
-        lambda: hstraj.solve(P, constraints="penalty", penalty_weight=0.0),
+        lambda: hstraj.solve(P, method="hs", constraints="penalty", penalty_weight=0.0),
         ValueError,
         ["penalty_weight", "(0, inf)", "0"],
     ),
@@ -167,14 +197,19 @@ CASES = [
     ("time limit for sqp", lambda: hstraj.solve(P, method="sqp", time_limit=1.0), ValueError, ["time_limit", "sqp"]),
     (
         "penalty weight without penalty",
-        lambda: hstraj.solve(P, penalty_weight=5.0),
+        lambda: hstraj.solve(P, method="hs", penalty_weight=5.0),
         ValueError,
         ["penalty_weight", "penalty", "5"],
     ),
-    ("zero time limit", lambda: hstraj.solve(P, time_limit=0.0), ValueError, ["time_limit", "positive", "0"]),
+    (
+        "zero time limit",
+        lambda: hstraj.solve(P, method="hs", time_limit=0.0),
+        ValueError,
+        ["time_limit", "positive", "0"],
+    ),
     (
         "config of another type",
-        lambda: hstraj.solve(P, config={"hms": 3}),
+        lambda: hstraj.solve(P, method="hs", config={"hms": 3}),
         TypeError,
         ["config", "HarmonyConfig", "dict"],
     ),
@@ -202,7 +237,7 @@ def test_scalar_limits_apply_to_every_joint():
 
 def test_a_joint_that_stays_still_is_fine():
     p = problem(waypoints=np.column_stack([W[:, 0], np.full(3, 5.0)]))
-    r = hstraj.solve(p, iterations=5_000)
+    r = hstraj.solve(p, method="hs", iterations=5_000)
     assert r.feasible and np.all(np.isfinite(r.intervals))
     assert r.evaluation.peak_velocity[1] == 0.0
 

@@ -21,8 +21,11 @@ check between knots is the core's (`solve` polishes with SLSQP when it fails).
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import time
-from typing import Optional
+from typing import Iterator, List, Optional
 
 import numpy as np
 
@@ -193,6 +196,31 @@ class _Model:
         return np.concatenate([z, a[1:-1].ravel(), *lam])
 
 
+@contextlib.contextmanager
+def _interrupts() -> Iterator[List[bool]]:
+    """Notes a Ctrl-C during an IPOPT solve. casadi checks for it between iterations, stops
+    IPOPT (within 0.2 s, measured) and returns normally; this handler records that it came,
+    so that the caller can raise `KeyboardInterrupt` with the point reached. Only where the
+    default handler is installed, in the main thread (signals go there)."""
+    hit = [False]
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    ):
+        yield hit
+        return
+
+    def handler(signum, frame):
+        hit[0] = True
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield hit
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 class IpoptSolver:
     """IPOPT on the simultaneous formulation of one problem, built once for many starts."""
 
@@ -210,6 +238,10 @@ class IpoptSolver:
                 "ipopt.sb": "yes",
                 "print_time": False,
                 "ipopt.tol": TOL,
+                # IPOPT's default lets constraints be violated by 1e-4; the exact time scaling
+                # of the end point then costs that much time (1.5e-9 relative, measured).
+                "ipopt.constr_viol_tol": TOL,
+                "ipopt.compl_inf_tol": TOL,
                 "ipopt.max_iter": MAX_ITER,
                 "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
                 # Built as MX (cheap to build and differentiate), evaluated as SX (fast).
@@ -227,7 +259,8 @@ class IpoptSolver:
         start = model.start(z0)
         start[:nh] = np.maximum(start[:nh], lbx[:nh])
         unit = float(problem._core.objective(z0))
-        solution = self.solver(x0=start, p=unit, lbx=lbx, ubx=ubx, lbg=model.lbg, ubg=model.ubg)
+        with _interrupts() as interrupted:
+            solution = self.solver(x0=start, p=unit, lbx=lbx, ubx=ubx, lbg=model.lbg, ubg=model.ubg)
         stats = self.solver.stats()
         x = np.array(solution["x"]).ravel()
         z = x[: nh + problem.n_free * problem.n_joints].copy()
@@ -238,18 +271,29 @@ class IpoptSolver:
             z = np.asarray(z0, dtype=float).copy()  # IPOPT diverged: nothing better than the start
         else:
             z[:nh] *= score.scale
-        return Result(
+        if interrupted[0]:
+            status, message = Status.INTERRUPTED, "IPOPT: interrupted (Ctrl-C); the point reached"
+        elif stats["success"]:
+            status, message = Status.CONVERGED, f"IPOPT: {stats['return_status']}"
+        else:
+            status, message = Status.STOPPED, f"IPOPT: {stats['return_status']}"
+        result = Result(
             problem,
             z,
             method="ipopt",
-            status=Status.CONVERGED if stats["success"] else Status.STOPPED,
-            message=f"IPOPT: {stats['return_status']}",
+            status=status,
+            message=message,
             nit=nit + int(stats["iter_count"]),
             nfev=nfev + int(stats["iter_count"]),
             seed=seed,
             wall_time=time.perf_counter() - began,
             settings={"x0": np.asarray(z0).tolist()},
         )
+        if interrupted[0]:
+            error = KeyboardInterrupt("hstraj.solve interrupted; the point IPOPT reached is in .result")
+            error.result = result  # type: ignore[attr-defined]
+            raise error
+        return result
 
 
 def solve_ipopt(problem: Problem, x0, **counts) -> Result:

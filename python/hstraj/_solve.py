@@ -10,11 +10,18 @@ from typing import Optional, Sequence
 from ._continuation import continuation
 from ._core import HarmonyConfig, SearchRun
 from ._errors import invalid, wrong_type
+from ._ipopt import solve_ipopt
 from ._problem import Problem
 from ._result import Result, Status
 from ._sqp import naive_start, solve_sqp
 
-METHODS = ("hs", "sqp", "ipopt", "hybrid")
+METHODS = ("auto", "hs", "sqp", "ipopt", "hybrid")
+
+#: The default ("auto"), measured (BENCHMARKS.md): up to `AUTO_HS_UP_TO` via-points, the
+#: better of SLSQP from the naive start and a short Harmony Search (`AUTO_HS_ITERATIONS`)
+#: polished by SLSQP; up to `SLSQP_UP_TO`, SLSQP alone; beyond, IPOPT (SLSQP's QP grows
+#: with the cube of the problem). With free knots, "hybrid".
+AUTO_HS_UP_TO, SLSQP_UP_TO, AUTO_HS_ITERATIONS = 16, 40, 10_000
 #: The methods that take a start `x0`.
 LOCAL_METHODS = ("sqp", "ipopt")
 
@@ -60,10 +67,12 @@ def solve(
 ) -> Result:
     """Plan the minimum-time (or time-jerk) motion of `problem`.
 
-    method : "hs" (Harmony Search: the default for the paper's spline), "sqp" (SciPy's
-        SLSQP), "ipopt" (IPOPT on the simultaneous formulation), or "hybrid" (Harmony
-        Search, then a local solver: the default with free knots). Without free knots
-        "hybrid" polishes the search's best with SLSQP. With free knots, the local methods
+    method : "auto" (the default: the method that reaches the optimum for this problem's
+        size, see `AUTO_HS_UP_TO`), "hs" (Harmony Search alone: the paper's method), "sqp"
+        (SciPy's SLSQP), "ipopt" (IPOPT on the simultaneous formulation), or "hybrid"
+        (Harmony Search, then a local solver). Without free knots "hybrid" polishes the
+        search's best with SLSQP (IPOPT beyond `SLSQP_UP_TO` via-points). With Harmony
+        Search settings given and no method, "auto" is "hybrid" with those settings. With free knots, the local methods
         and "hybrid" start from a continuation in the number of free knots (IPOPT at every
         level, see `hstraj._continuation`): "hybrid" from Harmony Search's optimum of the
         spline without free knots, "sqp" and "ipopt" from their own; "sqp" then polishes
@@ -89,7 +98,7 @@ def solve(
     if not isinstance(problem, Problem):
         raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
     if method is None:
-        method = "hybrid" if problem.n_free else "hs"
+        method = "auto"
     if method not in METHODS:
         raise invalid(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}", "method", value=method)
     given = {
@@ -111,6 +120,18 @@ def solve(
         ).items()
         if value is not None
     }
+    searched = bool(given) or config is not None or time_limit is not None or bool(progress)
+    if method == "auto":
+        if x0 is not None:
+            raise invalid("x0 is the start of method='sqp' or 'ipopt'; method='auto' chooses its own", "x0")
+        if problem.n_free or searched:
+            method = "hybrid"
+        elif problem.n_points > SLSQP_UP_TO:
+            return solve_ipopt(problem, naive_start(problem))
+        elif problem.n_points > AUTO_HS_UP_TO:
+            return solve_sqp(problem)
+        else:
+            return _auto_small(problem)
     if method in LOCAL_METHODS:
         extra = list(given) + [
             name for name, value in (("config", config), ("time_limit", time_limit), ("progress", progress)) if value
@@ -155,7 +176,8 @@ def solve(
         return continuation(problem, start, "hybrid")
     result = harmony_search(problem, settings, time_limit=time_limit, progress=bool(progress))
     if method == "hybrid":
-        polished = solve_sqp(problem, x0=result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
+        polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else solve_ipopt
+        polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
         keep = polished if polished.fun <= result.fun else result
         return Result(
             problem,
@@ -176,10 +198,32 @@ def solve(
     return result
 
 
+def _auto_small(problem: Problem) -> Result:
+    """The better of SLSQP from the naive start and a short Harmony Search polished by
+    SLSQP (the search guards against the naive start's basin being a local optimum)."""
+    began = time.perf_counter()
+    direct = solve_sqp(problem)
+    searched = harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS))
+    polished = solve_sqp(problem, searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
+    best = min((direct, polished), key=lambda r: (not r.feasible, r.fun))
+    return Result(
+        problem,
+        best.x,
+        method="auto",
+        status=best.status,
+        message=best.message,
+        nit=direct.nit + polished.nit,
+        nfev=direct.nfev + polished.nfev,
+        history=searched.history,
+        history_iterations=searched.history_iterations,
+        seed=searched.seed,
+        wall_time=time.perf_counter() - began,
+        settings={"strategy": "best of SLSQP (naive start) and Harmony Search then SLSQP", **searched.settings},
+    )
+
+
 def _local(problem: Problem, method: str, x0) -> Result:
     """SLSQP or IPOPT from `x0`, or from the default start."""
-    from ._ipopt import solve_ipopt
-
     local = solve_sqp if method == "sqp" else solve_ipopt
     if x0 is not None:
         return local(problem, x0)

@@ -51,7 +51,10 @@ def wants_progress(iterations: int, runs: int = 1) -> bool:
 
 def demo(args: argparse.Namespace) -> int:
     problem = paper_problem()
-    result = solve(problem, iterations=args.iterations, seed=args.seed, progress=wants_progress(args.iterations))
+    # The paper's method, as the paper runs it: Harmony Search alone.
+    result = solve(
+        problem, method="hs", iterations=args.iterations, seed=args.seed, progress=wants_progress(args.iterations)
+    )
     print("Paper benchmark (Tangpattanakul & Artrit 2009): 6 joints, 4 via-points, Tables II and III\n")
     print(f"{'method':<52} {'total time (s)':>14}")
     for name, value in PAPER_RESULTS.items():
