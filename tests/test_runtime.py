@@ -60,7 +60,10 @@ def test_concurrent_solves_equal_sequential_ones(paper):
 
 
 def test_same_seed_is_bit_identical_across_processes(paper):
-    code = "import hstraj; print(hstraj.solve(hstraj.paper_problem(), method='hs', iterations=20000, seed=5).intervals.tobytes().hex())"
+    code = (
+        "import hstraj; p = hstraj.paper_problem(); "
+        "print(hstraj.solve(p, method='hs', iterations=20000, seed=5).intervals.tobytes().hex())"
+    )
     other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     here = hstraj.solve(paper, method="hs", iterations=20_000, seed=5).intervals.tobytes().hex()
     assert other == here
