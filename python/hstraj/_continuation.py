@@ -117,19 +117,17 @@ def continuation(problem: Problem, base: Result, method: str) -> Result:
         if level is problem and max(counts) <= RANDOM_UP_TO:
             starts += random_starts(level, RANDOM_STARTS)
         results = [solver.solve(z) for z in starts]
+        if not any(r.feasible for r in results):
+            # IPOPT holds position limits at the knots only. SLSQP's constraints hold them
+            # between knots too, and its start, the previous level's motion with the new
+            # knots on it, is feasible.
+            from ._sqp import solve_sqp
+
+            results.append(solve_sqp(level, starts[1]))
         nit += sum(r.nit for r in results)
         nfev += sum(r.nfev for r in results)
-        feasible = [r for r in results if r.feasible] or results
-        best = min(feasible, key=lambda r: (not r.feasible, r.fun))
+        best = min(results, key=lambda r: (not r.feasible, r.fun))
         record.append(best.total_time)
-    if not best.feasible:
-        # IPOPT holds position limits at the knots only; SLSQP's constraints hold them between
-        # knots too.
-        from ._sqp import solve_sqp
-
-        polished = solve_sqp(problem, best.x)
-        nit, nfev = nit + polished.nit, nfev + polished.nfev
-        best = polished if (not polished.feasible, polished.fun) < (not best.feasible, best.fun) else best
     return Result(
         problem,
         best.x,

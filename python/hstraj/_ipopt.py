@@ -35,7 +35,11 @@ from ._result import Result, Status
 #: IPOPT's tolerance on the scaled KKT conditions, its iteration cap, and its wall-time cap
 #: per solve: 2 s plus 5 ms per variable, so that a start that leads nowhere (some do, on
 #: free-knot problems) costs little, and a large problem has the time it needs.
-TOL, MAX_ITER, MAX_WALL_TIME, WALL_TIME_PER_VARIABLE = 1e-12, 1000, 2.0, 5e-3
+TOL, MAX_ITER, MAX_WALL_TIME, WALL_TIME_PER_VARIABLE = 1e-10, 1000, 2.0, 5e-3
+#: Complementarity tolerance: the gap of the end point's total time to the optimum follows it
+#: (about 6x it at 128 via-points, 13x at 256, measured), so it is set a decade below the
+#: 1e-9 target. At 1e-12 everywhere IPOPT needs 2.6 times the iterations at 128 via-points.
+COMPLEMENTARITY_TOL = 1e-11
 EXPAND = True
 #: Smallest interval, relative to the start's mean interval. Where IPOPT would let two knots
 #: merge (intervals of 1e-6 s), the spline system is so ill-conditioned that the exact time
@@ -241,7 +245,7 @@ class IpoptSolver:
                 # IPOPT's default lets constraints be violated by 1e-4; the exact time scaling
                 # of the end point then costs that much time (1.5e-9 relative, measured).
                 "ipopt.constr_viol_tol": TOL,
-                "ipopt.compl_inf_tol": TOL,
+                "ipopt.compl_inf_tol": COMPLEMENTARITY_TOL,
                 "ipopt.max_iter": MAX_ITER,
                 "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
                 # Built as MX (cheap to build and differentiate), evaluated as SX (fast).

@@ -158,7 +158,7 @@ def solve(
         base = problem.with_free_knots(0)
         searched = harmony_search(base, settings, time_limit=time_limit, progress=bool(progress))
         polished = solve_sqp(base, x0=searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
-        start = polished if polished.fun <= searched.fun else searched
+        start = min((polished, searched), key=lambda r: (not r.feasible, r.fun))
         start = Result(
             base,
             start.x,
@@ -178,7 +178,7 @@ def solve(
     if method == "hybrid":
         polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else solve_ipopt
         polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
-        keep = polished if polished.fun <= result.fun else result
+        keep = min((polished, result), key=lambda r: (not r.feasible, r.fun))
         return Result(
             problem,
             keep.x,
