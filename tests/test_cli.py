@@ -186,7 +186,7 @@ def test_infeasible_result_exits_1(tmp_path):
                 "max_velocity": 50,
                 "max_acceleration": 50,
                 "max_jerk": 50,
-                "solver": {"constraints": "penalty", "penalty_weight": 0.01, "iterations": 2000},
+                "solver": {"method": "hs", "constraints": "penalty", "penalty_weight": 0.01, "iterations": 2000},
             }
         )
     )
