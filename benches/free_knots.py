@@ -104,6 +104,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--starts", type=int, default=20)
     parser.add_argument("--skip-paper", action="store_true")
+    parser.add_argument("--skip-random", action="store_true")
     args = parser.parse_args()
     machine = platform.processor() or platform.machine()
     print(
@@ -111,7 +112,8 @@ def main() -> None:
     )
     if not args.skip_paper:
         paper_table(args.repeats)
-    random_table(args.starts)
+    if not args.skip_random:
+        random_table(args.starts)
 
 
 if __name__ == "__main__":

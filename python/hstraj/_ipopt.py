@@ -40,6 +40,10 @@ TOL, MAX_ITER, MAX_WALL_TIME, WALL_TIME_PER_VARIABLE = 1e-10, 1000, 2.0, 5e-3
 #: (about 6x it at 128 via-points, 13x at 256, measured), so it is set a decade below the
 #: 1e-9 target. At 1e-12 everywhere IPOPT needs 2.6 times the iterations at 128 via-points.
 COMPLEMENTARITY_TOL = 1e-11
+#: Free-knot problems are small and solved from many starts, and where each solve stops seeds
+#: the next level: with the tolerances above the portfolio missed the best known optimum of
+#: one random problem by 2.7e-3, at 1e-12 on none (BENCHMARKS.md). They take 1e-12.
+FREE_KNOT_TOL = 1e-12
 EXPAND = True
 #: Smallest interval, relative to the start's mean interval. Where IPOPT would let two knots
 #: merge (intervals of 1e-6 s), the spline system is so ill-conditioned that the exact time
@@ -233,6 +237,7 @@ class IpoptSolver:
         self.problem = problem
         self.model = _Model(problem)
         self._objective_unit = ca.MX.sym("unit")
+        tol, complementarity = (FREE_KNOT_TOL, FREE_KNOT_TOL) if problem.n_free else (TOL, COMPLEMENTARITY_TOL)
         self.solver = ca.nlpsol(
             "hstraj",
             "ipopt",
@@ -241,11 +246,11 @@ class IpoptSolver:
                 "ipopt.print_level": 0,
                 "ipopt.sb": "yes",
                 "print_time": False,
-                "ipopt.tol": TOL,
+                "ipopt.tol": tol,
                 # IPOPT's default lets constraints be violated by 1e-4; the exact time scaling
                 # of the end point then costs that much time (1.5e-9 relative, measured).
-                "ipopt.constr_viol_tol": TOL,
-                "ipopt.compl_inf_tol": COMPLEMENTARITY_TOL,
+                "ipopt.constr_viol_tol": tol,
+                "ipopt.compl_inf_tol": complementarity,
                 "ipopt.max_iter": MAX_ITER,
                 "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
                 # Built as MX (cheap to build and differentiate), evaluated as SX (fast).
