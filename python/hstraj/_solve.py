@@ -120,11 +120,11 @@ def solve(
         ).items()
         if value is not None
     }
-    searched = bool(given) or config is not None or time_limit is not None or bool(progress)
+    wants_search = bool(given) or config is not None or time_limit is not None or bool(progress)
     if method == "auto":
         if x0 is not None:
             raise invalid("x0 is the start of method='sqp' or 'ipopt'; method='auto' chooses its own", "x0")
-        if problem.n_free or searched:
+        if problem.n_free or wants_search:
             method = "hybrid"
         elif problem.n_points > SLSQP_UP_TO:
             return solve_ipopt(problem, naive_start(problem))
@@ -157,7 +157,8 @@ def solve(
         # Harmony Search chooses the start: its polished optimum of the paper's spline.
         base = problem.with_free_knots(0)
         searched = harmony_search(base, settings, time_limit=time_limit, progress=bool(progress))
-        polished = solve_sqp(base, x0=searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
+        polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else solve_ipopt
+        polished = polish(base, searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
         start = min((polished, searched), key=lambda r: (not r.feasible, r.fun))
         start = Result(
             base,
@@ -183,7 +184,7 @@ def solve(
             problem,
             keep.x,
             method="hybrid",
-            # SLSQP's verdict: whether the polish converged, whichever point is kept.
+            # The local solver's verdict: whether the polish converged, whichever point is kept.
             status=polished.status,
             message=polished.message,
             nit=polished.nit,
