@@ -1,5 +1,6 @@
 """How fast Ctrl-C stops a long solve: time from SIGINT to the KeyboardInterrupt reaching
-Python, in a child process, for `runs=1` and `runs=2`.
+Python, in a child process: Harmony Search with `runs=1` and `runs=2`, and an IPOPT solve of
+200 via-points x 7 joints (the signal sent after the model is built).
 
     python benches/interrupt.py [--repeats 5]
 """
@@ -23,8 +24,23 @@ except KeyboardInterrupt:
 """
 
 
-def latency(runs: int) -> float:
-    child = subprocess.Popen([sys.executable, "-c", CHILD.format(runs=runs)], stdout=subprocess.PIPE, text=True)
+IPOPT_CHILD = """
+import time, numpy as np, hstraj
+from hstraj._ipopt import IpoptSolver
+from hstraj._sqp import naive_start
+rng = np.random.default_rng(0)
+problem = hstraj.Problem(np.cumsum(rng.uniform(-30, 30, size=(200, 7)), axis=0), 100.0, 60.0, 70.0)
+solver = IpoptSolver(problem)
+print("started", flush=True)
+try:
+    solver.solve(naive_start(problem))
+except KeyboardInterrupt:
+    print(time.time(), flush=True)
+"""
+
+
+def latency(code: str) -> float:
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     assert child.stdout.readline().strip() == "started"
     time.sleep(0.5)
     sent = time.time()
@@ -38,11 +54,13 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
-    print("| runs | SIGINT to KeyboardInterrupt, median | max |")
+    print("| solve | SIGINT to KeyboardInterrupt, median | max |")
     print("|---|---|---|")
-    for runs in (1, 2):
-        samples = [latency(runs) for _ in range(args.repeats)]
-        print(f"| {runs} | {statistics.median(samples) * 1e3:.1f} ms | {max(samples) * 1e3:.1f} ms |")
+    cases = [(f"Harmony Search, runs={runs}", CHILD.format(runs=runs)) for runs in (1, 2)]
+    cases.append(("IPOPT, 200 via-points x 7 joints", IPOPT_CHILD))
+    for name, code in cases:
+        samples = [latency(code) for _ in range(args.repeats)]
+        print(f"| {name} | {statistics.median(samples) * 1e3:.1f} ms | {max(samples) * 1e3:.1f} ms |")
 
 
 if __name__ == "__main__":

@@ -192,6 +192,20 @@ CASES = [
     ("negative x0", lambda: hstraj.solve(P, method="sqp", x0=[1.0, -1.0, 1.0, 1.0]), ValueError, ["x0[1]", "-1"]),
     ("not a problem", lambda: hstraj.solve({"waypoints": W}), TypeError, ["hstraj.Problem", "dict"]),
     ("compare seeds", lambda: hstraj.compare(P, seeds=0, verbose=False), ValueError, ["seeds", "0"]),
+    (
+        "x0 of wrong length for ipopt",
+        lambda: hstraj.solve(P, method="ipopt", x0=[1.0, 1.0]),
+        ValueError,
+        ["x0", "4", "2"],
+    ),
+    (
+        "negative x0 for ipopt",
+        lambda: hstraj.solve(P, method="ipopt", x0=[1.0, -1.0, 1.0, 1.0]),
+        ValueError,
+        ["x0[1]", "-1"],
+    ),
+    ("hms for ipopt", lambda: hstraj.solve(P, method="ipopt", hms=3), ValueError, ["hms", "does not apply", "ipopt"]),
+    ("x0 for auto", lambda: hstraj.solve(P, x0=GOOD_H), ValueError, ["x0", "auto"]),
     # options that do not apply to the method
     ("hms for sqp", lambda: hstraj.solve(P, method="sqp", hms=0), ValueError, ["hms", "does not apply", "sqp"]),
     ("time limit for sqp", lambda: hstraj.solve(P, method="sqp", time_limit=1.0), ValueError, ["time_limit", "sqp"]),
