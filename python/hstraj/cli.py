@@ -164,7 +164,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--iterations", type=int, help="Harmony Search iterations (default 200,000)")
     s.add_argument("--seed", type=int, help="random seed (default 0)")
     s.add_argument(
-        "--method", choices=METHODS, help="hs (default), sqp, ipopt, or hybrid (the default with free knots)"
+        "--method",
+        choices=METHODS,
+        help="auto (default: the optimum; hybrid when the file gives Harmony Search settings), hs, sqp, ipopt, hybrid",
     )
     s.add_argument(
         "--free-knots",
