@@ -44,6 +44,12 @@ COMPLEMENTARITY_TOL = 1e-11
 #: the next level: with the tolerances above the portfolio missed the best known optimum of
 #: one random problem by 2.7e-3, at 1e-12 on none (BENCHMARKS.md). They take 1e-12.
 FREE_KNOT_TOL = 1e-12
+#: Without free knots the start (equal intervals scaled to feasibility, or the caller's x0
+#: scaled so) is feasible, so the barrier can start small and the start need not be pushed
+#: off its bounds: at 256 via-points x 7 joints 25 iterations instead of 113 (1.5 s instead of
+#: 6.9 s), the same optimum to 5e-15 (BENCHMARKS.md). Free-knot starts keep IPOPT's defaults,
+#: under which their portfolio was measured.
+FEASIBLE_START_OPTIONS = {"ipopt.mu_init": 1e-3, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
 EXPAND = True
 #: Smallest interval, relative to the start's mean interval. Where IPOPT would let two knots
 #: merge (intervals of 1e-6 s), the spline system is so ill-conditioned that the exact time
@@ -255,6 +261,7 @@ class IpoptSolver:
                 "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
                 # Built as MX (cheap to build and differentiate), evaluated as SX (fast).
                 "expand": EXPAND,
+                **({} if problem.n_free else FEASIBLE_START_OPTIONS),
             },
         )
 
