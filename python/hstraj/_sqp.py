@@ -33,7 +33,7 @@ def _start(problem: Problem, x0) -> np.ndarray:
     if start.shape[0] == problem.n_intervals and problem.n_free:
         start = problem.variables(start)
     problem._core.check_intervals(start[: problem.n_intervals], "x0")
-    problem._core.objective(start)  # checks the length and the free positions
+    problem._core.check_variables(start)
     return start
 
 

@@ -213,6 +213,12 @@ impl CoreProblem {
         self.intervals(name, &intervals).map(|_| ())
     }
 
+    /// Raises the core's error unless `x` is a decision vector: `n_intervals` positive
+    /// finite intervals, then `n_free * N` finite free positions.
+    fn check_variables(&self, x: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        self.variables(&x).map(|_| ())
+    }
+
     /// Exact peaks, objective and feasibility at `intervals` (and free positions).
     #[pyo3(signature = (intervals, free_positions=None))]
     fn evaluate(
