@@ -21,7 +21,7 @@ from typing import Callable, Dict, List, Sequence, Tuple
 import numpy as np
 
 from ._problem import Problem
-from ._result import Result
+from ._result import Result, best_of
 
 
 def _allowed_span(kinds: Sequence[str], via_interval: int) -> Tuple[int, int]:
@@ -126,7 +126,7 @@ def continuation(problem: Problem, base: Result, method: str) -> Result:
             results.append(solve_sqp(level, starts[1]))
         nit += sum(r.nit for r in results)
         nfev += sum(r.nfev for r in results)
-        best = min(results, key=lambda r: (not r.feasible, r.fun))
+        best = best_of(results)
         record.append(best.total_time)
     return Result(
         problem,

@@ -10,7 +10,7 @@ import os
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
-from typing import Any, Mapping, Optional, Tuple
+from typing import Any, Iterable, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -313,6 +313,12 @@ class Result:
             f"Result(method={self.method!r}, status={self.status.value!r}, total_time={self.total_time:.8g}, "
             f"feasible={self.feasible}, nit={self.nit}{runs}, intervals=[{intervals}])"
         )
+
+
+def best_of(results: Iterable[Result]) -> Result:
+    """The best of `results`: feasibility first, then the objective, as the core ranks
+    candidates; the first of equals wins."""
+    return min(results, key=lambda r: (not r.feasible, r.fun))
 
 
 def _rebuild_result(problem: Problem, x: np.ndarray, fields: dict) -> Result:

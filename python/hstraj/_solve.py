@@ -12,7 +12,7 @@ from ._core import HarmonyConfig, SearchRun
 from ._errors import invalid, wrong_type
 from ._ipopt import solve_ipopt
 from ._problem import Problem
-from ._result import Result, Status
+from ._result import Result, Status, best_of
 from ._sqp import naive_start, solve_sqp
 
 METHODS = ("auto", "hs", "sqp", "ipopt", "hybrid")
@@ -155,48 +155,36 @@ def solve(
         raise wrong_type(f"config must be an hstraj.HarmonyConfig, got {type(config).__name__}", "config")
     if method == "hybrid" and problem.n_free:
         # Harmony Search chooses the start: its polished optimum of the paper's spline.
-        base = problem.with_free_knots(0)
-        searched = harmony_search(base, settings, time_limit=time_limit, progress=bool(progress))
-        polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else solve_ipopt
-        polished = polish(base, searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
-        start = min((polished, searched), key=lambda r: (not r.feasible, r.fun))
-        start = Result(
-            base,
-            start.x,
-            method="hybrid",
-            status=polished.status,
-            nit=polished.nit,
-            nfev=polished.nfev,
-            history=searched.history,
-            history_iterations=searched.history_iterations,
-            seed=searched.seed,
-            wall_time=searched.wall_time + polished.wall_time,
-            runs=searched.runs,
-            settings=searched.settings,
-        )
+        start = _search_and_polish(problem.with_free_knots(0), settings, time_limit, bool(progress))
         return continuation(problem, start, "hybrid")
-    result = harmony_search(problem, settings, time_limit=time_limit, progress=bool(progress))
     if method == "hybrid":
-        polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else solve_ipopt
-        polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
-        keep = min((polished, result), key=lambda r: (not r.feasible, r.fun))
-        return Result(
-            problem,
-            keep.x,
-            method="hybrid",
-            # The local solver's verdict: whether the polish converged, whichever point is kept.
-            status=polished.status,
-            message=polished.message,
-            nit=polished.nit,
-            nfev=polished.nfev,
-            history=result.history,
-            history_iterations=result.history_iterations,
-            seed=result.seed,
-            wall_time=result.wall_time + polished.wall_time,
-            runs=result.runs,
-            settings={**result.settings, "sqp_iterations": polished.nit - result.nit},
-        )
-    return result
+        return _search_and_polish(problem, settings, time_limit, bool(progress))
+    return harmony_search(problem, settings, time_limit=time_limit, progress=bool(progress))
+
+
+def _search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Result:
+    """Harmony Search, then SLSQP (IPOPT beyond `SLSQP_UP_TO` via-points) from its best: the
+    better point, with the local solver's verdict and both solvers' counts."""
+    result = harmony_search(problem, settings, time_limit=time_limit, progress=progress)
+    polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else solve_ipopt
+    polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
+    keep = best_of((polished, result))
+    return Result(
+        problem,
+        keep.x,
+        method="hybrid",
+        # The local solver's verdict: whether the polish converged, whichever point is kept.
+        status=polished.status,
+        message=polished.message,
+        nit=polished.nit,
+        nfev=polished.nfev,
+        history=result.history,
+        history_iterations=result.history_iterations,
+        seed=result.seed,
+        wall_time=result.wall_time + polished.wall_time,
+        runs=result.runs,
+        settings={**result.settings, "sqp_iterations": polished.nit - result.nit},
+    )
 
 
 def _auto_small(problem: Problem) -> Result:
@@ -206,7 +194,7 @@ def _auto_small(problem: Problem) -> Result:
     direct = solve_sqp(problem)
     searched = harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS))
     polished = solve_sqp(problem, searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
-    best = min((direct, polished), key=lambda r: (not r.feasible, r.fun))
+    best = best_of((direct, polished))
     return Result(
         problem,
         best.x,
@@ -235,7 +223,7 @@ def _local(problem: Problem, method: str, x0) -> Result:
     if method == "ipopt":
         return start
     polished = solve_sqp(problem, start.x, nit=start.nit, nfev=start.nfev, polish=True)
-    keep = polished if (not polished.feasible, polished.fun) <= (not start.feasible, start.fun) else start
+    keep = best_of((polished, start))
     return Result(
         problem,
         keep.x,
@@ -291,7 +279,7 @@ def harmony_search(problem: Problem, config: HarmonyConfig, *, time_limit=None, 
         recorded["time_limit"] = time_limit
     results = [_run_result(problem, run, recorded, wall_time) for run in raw_runs]
     # Feasibility first, then objective, as the core ranks them.
-    best = min(results, key=lambda r: (not r.feasible, r.fun))
+    best = best_of(results)
     if len(results) > 1:
         best = Result(
             problem,
