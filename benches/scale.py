@@ -8,6 +8,11 @@ stops being practical. Writes the table (markdown) to
 stdout and a log-log plot of wall time to benches/scale.png.
 
     python benches/scale.py [--cap 15]
+    python benches/scale.py --targets [--repeat 7]
+
+`--targets` times only the default method at the issue's target sizes (the paper's problem,
+32 x 6, 128 x 6, 256 x 7, and 64 / 256 x 6 for the exponent): the median of `--repeat`
+solves each, since one solve on a shared machine can be 1.5x off.
 """
 
 from __future__ import annotations
@@ -37,15 +42,53 @@ def walk_problem(n_points: int, n_joints: int, seed: int = 0) -> hstraj.Problem:
     return hstraj.Problem(waypoints, cycled(paper.max_velocity), cycled(paper.max_acceleration), cycled(paper.max_jerk))
 
 
+TARGETS = (
+    ("paper", None, None),
+    ("32 x 6", 32, 6),
+    ("64 x 6", 64, 6),
+    ("128 x 6", 128, 6),
+    ("256 x 6", 256, 6),
+    ("256 x 7", 256, 7),
+)
+
+
+def targets(repeat: int) -> None:
+    """Median wall time of the default method at the target sizes."""
+    print(f"| problem | auto: median of {repeat} (min - max) | total time (s) |")
+    print("|---|---|---|")
+    medians = {}
+    for label, points, joints in TARGETS:
+        problem = hstraj.paper_problem() if points is None else walk_problem(points, joints)
+        walls, totals = [], set()
+        for _ in range(repeat):
+            began = time.perf_counter()
+            r = hstraj.solve(problem)
+            walls.append(time.perf_counter() - began)
+            totals.add(round(r.total_time, 9))
+        medians[label] = float(np.median(walls))
+        print(
+            f"| {label} | {medians[label] * 1e3:.1f} ms ({min(walls) * 1e3:.1f} - {max(walls) * 1e3:.1f}) "
+            f"| {', '.join(f'{t:.9f}' for t in sorted(totals))} |",
+            flush=True,
+        )
+    exponent = np.log(medians["256 x 6"] / medians["32 x 6"]) / np.log(256 / 32)
+    print(f"\nauto, 6 joints: median wall time ~ points^{exponent:.2f} from 32 to 256 via-points")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--cap", type=float, default=15.0, help="seconds after which a method is dropped")
     parser.add_argument("--plot", default=str(Path(__file__).with_name("scale.png")))
+    parser.add_argument("--targets", action="store_true", help="only the default method at the target sizes")
+    parser.add_argument("--repeat", type=int, default=7, help="solves per size with --targets (the median is kept)")
     args = parser.parse_args()
     machine = platform.processor() or platform.machine()
     print(
         f"machine: {machine}, {os.cpu_count()} cores, Python {platform.python_version()}, hstraj {hstraj.__version__}\n"
     )
+    if args.targets:
+        targets(args.repeat)
+        return
     print("| joints | via-points | " + " | ".join(f"{m}: wall time / gap" for m in METHODS) + " |")
     print("|---|---|" + "---|" * len(METHODS))
     walls = {(m, j): {} for m in METHODS for j in (6, 7)}

@@ -193,3 +193,18 @@ def test_infeasible_result_exits_1(tmp_path):
     out = run("solve", path)
     assert out.returncode == 1, (out.stdout, out.stderr)
     assert "feasible: False" in out.stdout
+
+
+@pytest.mark.parametrize("flag", ["--plot", "--comparison"])
+def test_a_figure_without_matplotlib_is_one_line_and_exit_2(tmp_path, flag):
+    # matplotlib blocked in a fresh interpreter: what a user without the "plot" extra sees.
+    code = (
+        "import sys; sys.modules['matplotlib'] = None; sys.modules['matplotlib.pyplot'] = None\n"
+        "from hstraj.cli import main\n"
+        f"sys.exit(main(['demo', '--iterations', '1000', {flag!r}, {str(tmp_path / 'f.png')!r}]))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 2
+    assert out.stdout == ""
+    assert out.stderr.strip().splitlines() == [f'hstraj: error: {flag} needs matplotlib: pip install "hstraj[plot]"']
+    assert not (tmp_path / "f.png").exists()

@@ -47,10 +47,27 @@ FREE_KNOT_TOL = 1e-12
 #: Without free knots the start (equal intervals scaled to feasibility, or the caller's x0
 #: scaled so) is feasible, so the barrier can start small and the start need not be pushed
 #: off its bounds: at 256 via-points x 7 joints 25 iterations instead of 113 (1.5 s instead of
-#: 6.9 s), the same optimum to 5e-15 (BENCHMARKS.md). Free-knot starts keep IPOPT's defaults,
-#: under which their portfolio was measured.
-FEASIBLE_START_OPTIONS = {"ipopt.mu_init": 1e-3, "ipopt.bound_push": 1e-6, "ipopt.bound_frac": 1e-6}
-EXPAND = True
+#: 6.9 s), the same optimum to 5e-15 (BENCHMARKS.md).
+#:
+#: The rest is where the time of one solve went at 128 x 6 (BENCHMARKS.md, "Scale"): MUMPS
+#: with its automatic ordering spent 0.39 s of IPOPT's 0.49 s in the linear solves;
+#: approximate minimum degree (pivot order 0) without MUMPS's scaling needs 0.15 s for the
+#: same optimum (to 1e-14). Expanding the MX model to one SX graph makes an iteration cheaper,
+#: but casadi's SX derivatives of that graph cost more than the iterations save, and grow
+#: faster than the problem (0.07 s at 16 via-points, 0.7 s at 128, 1.8 s at 256 x 7); the MX
+#: model of mapped SX functions is differentiated per interval instead. Both together, side by
+#: side: 1.24 -> 0.54 s at 128 x 6, 4.3 -> 2.3 s at 256 x 7, 0.17 -> 0.12 s at 32 x 6.
+#: Free-knot problems keep IPOPT's defaults and the expanded model: their portfolio was
+#: measured under them, and it solves one model from many starts.
+FEASIBLE_START_OPTIONS = {
+    "ipopt.mu_init": 1e-3,
+    "ipopt.bound_push": 1e-6,
+    "ipopt.bound_frac": 1e-6,
+    "ipopt.mumps_pivot_order": 0,
+    "ipopt.mumps_permuting_scaling": 0,
+    "ipopt.mumps_scaling": 0,
+    "expand": False,
+}
 #: Smallest interval, relative to the start's mean interval. Where IPOPT would let two knots
 #: merge (intervals of 1e-6 s), the spline system is so ill-conditioned that the exact time
 #: scaling of the result misses by 1e-5 (measured on the paper's problem with 4 free knots);
@@ -259,8 +276,9 @@ class IpoptSolver:
                 "ipopt.compl_inf_tol": complementarity,
                 "ipopt.max_iter": MAX_ITER,
                 "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
-                # Built as MX (cheap to build and differentiate), evaluated as SX (fast).
-                "expand": EXPAND,
+                # Built as MX (cheap to build and differentiate), evaluated as SX (fast per
+                # iteration), unless FEASIBLE_START_OPTIONS say otherwise.
+                "expand": True,
                 **({} if problem.n_free else FEASIBLE_START_OPTIONS),
             },
         )

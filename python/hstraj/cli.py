@@ -10,6 +10,7 @@ Exit status: 0 on success, 1 when the result is not feasible, 2 on bad input, 13
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 from typing import Optional, Sequence
@@ -22,6 +23,26 @@ from ._result import Result
 from ._solve import HS_SETTINGS, LOCAL_METHODS, METHODS, solve
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_BAD_INPUT = 0, 1, 2
+
+#: Flags that need an optional extra: the flag, the module it imports, the extra to install.
+FLAG_EXTRAS = (
+    ("plot", "matplotlib.pyplot", "plot"),
+    ("comparison", "matplotlib.pyplot", "plot"),
+    ("convergence", "matplotlib.pyplot", "plot"),
+    ("rosbag", "rosbags.rosbag2", "ros"),
+)
+
+
+def missing_extra(args: argparse.Namespace) -> Optional[str]:
+    """The error line for the first requested output whose optional extra is not installed,
+    checked before any solving (a long search should not end in an ImportError)."""
+    for flag, module, extra in FLAG_EXTRAS:
+        if getattr(args, flag, None):
+            try:
+                importlib.import_module(module)
+            except ImportError:
+                return f'--{flag} needs {module.split(".")[0]}: pip install "hstraj[{extra}]"'
+    return None
 
 
 def format_limits_table(result: Result, units: str = "deg") -> str:
@@ -190,6 +211,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    missing = missing_extra(args)
+    if missing:
+        print(f"hstraj: error: {missing}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     try:
         return args.run(args)
     except HstrajError as err:  # bad input, the problem file's included; anything else is a bug
