@@ -4,9 +4,14 @@ A problem file holds ``waypoints`` (a list of rows, each a via-point with one va
 joint), ``max_velocity``, ``max_acceleration``, ``max_jerk`` (a list per joint, or one
 number for all), optionally ``min_position``, ``max_position``, ``time_weight``,
 ``jerk_weight``, ``free_knots`` (a count for every interval between via-points, or one per
-interval), ``units``, and a ``[solver]`` table with any keyword of `hstraj.solve`
+interval), ``joint_names``, ``units``, and a ``[solver]`` table with any keyword of `hstraj.solve`
 (``iterations``, ``seed``, ``method``, ``runs``, ``hms``, ``hmcr``, ``par``, ``bw``,
 ``variant``, ...).
+
+With ``urdf`` and/or ``joint_limits`` (paths to the robot's URDF and MoveIt
+``joint_limits.yaml``, relative to the problem file) the limits come from those files, as in
+`Problem.from_robot`: ``joint_names`` is then required, the limit keys become optional
+overrides, and ``units`` defaults to ``"rad"`` (the files' unit) instead of ``"deg"``.
 """
 
 from __future__ import annotations
@@ -17,20 +22,11 @@ from pathlib import Path
 from typing import Any, Dict, Tuple
 
 from ._errors import HstrajError
-from ._problem import Problem
+from ._problem import PROBLEM_KEYWORDS, Problem
 from ._solve import HS_SETTINGS
 
-PROBLEM_KEYS = {
-    "waypoints",
-    "max_velocity",
-    "max_acceleration",
-    "max_jerk",
-    "min_position",
-    "max_position",
-    "time_weight",
-    "jerk_weight",
-    "free_knots",
-}
+PROBLEM_KEYS = {"waypoints", "joint_names", *PROBLEM_KEYWORDS}
+ROBOT_KEYS = {"urdf", "joint_limits"}
 REQUIRED_KEYS = ("waypoints", "max_velocity", "max_acceleration", "max_jerk")
 SOLVER_KEYS = {"method", "time_limit", *HS_SETTINGS}
 
@@ -69,34 +65,45 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
     path = Path(path)
     data = _load_mapping(path)
     solver = data.pop("solver", {})
-    units = data.pop("units", "deg")
+    robot = {key: data.pop(key) for key in sorted(ROBOT_KEYS & set(data))}
+    units = data.pop("units", "rad" if robot else "deg")
     if not isinstance(solver, dict):
         raise ProblemFileError(f"{path}: 'solver' must be a table of settings, got {type(solver).__name__}")
     if not isinstance(units, str):
         raise ProblemFileError(f"{path}: 'units' must be a string, got {units!r}")
-    for key in REQUIRED_KEYS:
+    for key, value in robot.items():
+        if not isinstance(value, str):
+            raise ProblemFileError(f"{path}: '{key}' must be a path (a string), got {value!r}")
+    required = ("waypoints", "joint_names") if robot else REQUIRED_KEYS
+    for key in required:
         if key not in data:
-            raise ProblemFileError(f"{path}: missing key '{key}'")
+            because = " (the limits come from the robot's files, which name the joints)" if robot else ""
+            raise ProblemFileError(f"{path}: missing key '{key}'{because}")
     unknown = sorted(set(data) - PROBLEM_KEYS)
     if unknown:
-        raise ProblemFileError(
-            f"{path}: unknown key '{unknown[0]}' (known: {', '.join(sorted(PROBLEM_KEYS | {'solver', 'units'}))})"
-        )
+        known = PROBLEM_KEYS | ROBOT_KEYS | {"solver", "units"}
+        raise ProblemFileError(f"{path}: unknown key '{unknown[0]}' (known: {', '.join(sorted(known))})")
     unknown = sorted(set(solver) - SOLVER_KEYS)
     if unknown:
         raise ProblemFileError(f"{path}: unknown key 'solver.{unknown[0]}' (known: {', '.join(sorted(SOLVER_KEYS))})")
     try:
-        problem = Problem(
-            data["waypoints"],
-            data["max_velocity"],
-            data["max_acceleration"],
-            data["max_jerk"],
-            min_position=data.get("min_position"),
-            max_position=data.get("max_position"),
-            time_weight=data.get("time_weight", 1.0),
-            free_knots=data.get("free_knots", 0),
-            jerk_weight=data.get("jerk_weight", 0.0),
-        )
+        if robot:
+            files = {key: path.parent / value for key, value in robot.items()}
+            waypoints, names = data.pop("waypoints"), data.pop("joint_names")
+            problem = Problem.from_robot(waypoints, names, **files, **data)
+        else:
+            problem = Problem(
+                data["waypoints"],
+                data["max_velocity"],
+                data["max_acceleration"],
+                data["max_jerk"],
+                min_position=data.get("min_position"),
+                max_position=data.get("max_position"),
+                time_weight=data.get("time_weight", 1.0),
+                free_knots=data.get("free_knots", 0),
+                jerk_weight=data.get("jerk_weight", 0.0),
+                joint_names=data.get("joint_names"),
+            )
     except HstrajError as err:
         raise ProblemFileError(
             f"{path}: {err}", quantity=err.quantity, index=err.index, joint=err.joint, value=err.value

@@ -9,7 +9,7 @@ import numpy as np
 
 from . import _core
 from ._core import Evaluation, Score
-from ._errors import wrong_type
+from ._errors import invalid, wrong_type
 from ._validate import as_float, as_float_array, as_int, as_joint_vector
 
 if TYPE_CHECKING:
@@ -40,6 +40,9 @@ class Problem:
         int applies to every interval; a sequence gives one count per interval (m - 1 of
         them). 0, the default, is the paper's spline. The knots are, in time order,
         ``via_1, extra, free.., via_2, free.., ..., free.., extra, via_m``.
+    joint_names : sequence of str, optional
+        One unique name per joint: labels for exports (`Trajectory.to_rosbag`,
+        `to_joint_trajectory`, `to_csv`) and errors. `from_robot` sets them.
 
     Raises `InvalidArgumentError` (a `ValueError`) for a bad value, naming the quantity, the
     joint and the value; `InfeasibleProblemError` when no motion exists (no joint moves, a
@@ -59,9 +62,11 @@ class Problem:
         time_weight: float = 1.0,
         jerk_weight: float = 0.0,
         free_knots=0,
+        joint_names=None,
     ) -> None:
         points = as_float_array("waypoints", waypoints, 2)
         n = points.shape[1]
+        self._joint_names = None if joint_names is None else _joint_names(joint_names, n)
         if isinstance(free_knots, (str, bytes)) or np.ndim(free_knots) not in (0, 1):
             raise wrong_type(f"free_knots must be an int or a sequence of ints, got {free_knots!r}", "free_knots")
         if np.ndim(free_knots) == 0:
@@ -92,7 +97,55 @@ class Problem:
         self._min_position = core.min_position
         self._max_position = core.max_position
 
+    @classmethod
+    def from_robot(cls, waypoints, joint_names, *, urdf=None, joint_limits=None, **overrides) -> "Problem":
+        """A problem whose limits come from the robot's own files.
+
+        Parameters
+        ----------
+        waypoints : array (m, N)
+            Via-points, one column per joint of `joint_names`, in the files' units (radians,
+            metres for prismatic joints).
+        joint_names : sequence of N str
+            The joints to plan, in the order of the waypoints' columns.
+        urdf : path, optional
+            A URDF file: ``<limit lower upper velocity/>`` per joint (continuous joints have
+            no position limits).
+        joint_limits : path, optional
+            A MoveIt ``joint_limits.yaml``: ``joint_limits: {name: {has_velocity_limits,
+            max_velocity, has_acceleration_limits, max_acceleration, has_jerk_limits,
+            max_jerk, has_position_limits, min_position, max_position}}``. Where both files
+            give a limit, the YAML wins.
+        **overrides
+            Any keyword of `Problem` (``max_jerk=``, ``free_knots=``, ...); it wins over both
+            files.
+
+        A URDF has no acceleration or jerk limits, and few YAML files have jerk limits: pass
+        ``max_jerk=`` then. A joint missing from the files, a missing limit, or a file that
+        cannot be parsed raises `InvalidArgumentError` naming the joint and the file; a file
+        that cannot be read raises `OSError`. A continuous joint among joints with position
+        limits gets bounds no motion reaches (``_robot.UNBOUNDED``).
+        """
+        from ._robot import robot_limits
+
+        points = as_float_array("waypoints", waypoints, 2)
+        names = _joint_names(joint_names, points.shape[1])
+        unknown = sorted(set(overrides) - PROBLEM_KEYWORDS)
+        if unknown:
+            raise wrong_type(
+                f"from_robot() got an unexpected keyword {unknown[0]!r} (it takes any keyword of Problem: "
+                f"{', '.join(sorted(PROBLEM_KEYWORDS))})",
+                unknown[0],
+            )
+        keywords = robot_limits(names, urdf=urdf, joint_limits=joint_limits, overrides=overrides)
+        return cls(points, joint_names=names, **keywords)  # type: ignore[arg-type]
+
     # -- description -------------------------------------------------------------------
+    @property
+    def joint_names(self) -> Optional[tuple]:
+        """The joints' names, or None when none were given."""
+        return self._joint_names
+
     @property
     def n_joints(self) -> int:
         return int(self._waypoints.shape[1])
@@ -230,6 +283,7 @@ class Problem:
             time_weight=self.time_weight,
             jerk_weight=self.jerk_weight,
             free_knots=list(self.free_knots),
+            joint_names=self._joint_names,
         )
 
     def with_free_knots(self, free_knots) -> "Problem":
@@ -260,6 +314,39 @@ class Problem:
             counts = set(self.free_knots)
             extra += f", free_knots={counts.pop() if len(counts) == 1 else list(self.free_knots)}"
         return f"Problem(n_joints={self.n_joints}, n_points={self.n_points}{extra})"
+
+
+#: The keywords of `Problem` besides the waypoints: what `from_robot` accepts as overrides.
+PROBLEM_KEYWORDS = {
+    "max_velocity",
+    "max_acceleration",
+    "max_jerk",
+    "min_position",
+    "max_position",
+    "time_weight",
+    "jerk_weight",
+    "free_knots",
+}
+
+
+def _joint_names(joint_names, n_joints: int) -> tuple:
+    """`joint_names` as a tuple of N unique strings."""
+    if isinstance(joint_names, (str, bytes)) or not hasattr(joint_names, "__iter__"):
+        raise wrong_type(f"joint_names must be a sequence of strings, got {joint_names!r}", "joint_names", joint_names)
+    names = tuple(joint_names)
+    for j, name in enumerate(names):
+        if not isinstance(name, str) or not name:
+            raise wrong_type(f"joint_names[{j}] must be a non-empty string, got {name!r}", "joint_names", name)
+    if len(names) != n_joints:
+        raise invalid(
+            f"joint_names must have one name per joint ({n_joints}, the waypoints' columns), got {len(names)}",
+            "joint_names",
+            value=len(names),
+        )
+    repeated = sorted({name for name in names if names.count(name) > 1})
+    if repeated:
+        raise invalid(f"joint_names must be unique; {repeated[0]!r} is repeated", "joint_names", value=repeated[0])
+    return names
 
 
 def _rebuild_problem(arguments: dict) -> Problem:

@@ -96,6 +96,8 @@ class Trajectory:
     # -- export ------------------------------------------------------------------------
     def _joint_names(self, joint_names) -> list:
         if joint_names is None:
+            if self._problem.joint_names is not None:
+                return list(self._problem.joint_names)
             return [f"joint_{j + 1}" for j in range(self.n_joints)]
         names = [str(n) for n in joint_names]
         if len(names) != self.n_joints:
@@ -139,6 +141,29 @@ class Trajectory:
                 }
             )
         return {"header": {"frame_id": ""}, "joint_names": self._joint_names(joint_names), "points": points}
+
+    def to_rosbag(
+        self,
+        path,
+        *,
+        topic: str = "/joint_trajectory",
+        dt=None,
+        joint_names=None,
+        convert_degrees: bool = False,
+    ):
+        """Write the motion as one ROS 2 ``trajectory_msgs/msg/JointTrajectory`` message on
+        `topic` into a new bag directory `path` (rosbag2, sqlite3 storage), with the
+        `rosbags` library: ``pip install "hstraj[ros]"``. Returns the bag's path.
+
+        Sampled at the knots when `dt` is None, else every `dt` seconds (the end included).
+        `joint_names` default to the problem's (`Problem.from_robot` sets them), else
+        ``joint_1`` ... Values are in the problem's units; ROS expects radians, so pass
+        ``convert_degrees=True`` for a problem in degrees. The bag directory must not exist
+        (`FileExistsError`); a bad topic name raises `InvalidArgumentError`.
+        """
+        from ._rosbag import write_rosbag
+
+        return write_rosbag(self, path, topic=topic, dt=dt, joint_names=joint_names, convert_degrees=convert_degrees)
 
     def plot(self, path=None, *, units: str = "deg"):
         """Figure of every joint's position, velocity, acceleration and jerk (matplotlib)."""

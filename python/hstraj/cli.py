@@ -1,8 +1,9 @@
 """The `hstraj` command.
 
     hstraj demo [--plot FILE] [--iterations N] [--seed S]      the paper's benchmark
-    hstraj solve PROBLEM [--method hs|sqp|hybrid] [--output result.json] [--csv samples.csv]
-                 [--dt STEP] [--plot FILE] ...                 a problem file (TOML or JSON)
+    hstraj solve PROBLEM [--method auto|hs|sqp|ipopt|hybrid] [--output result.json]
+                 [--csv samples.csv] [--dt STEP] [--plot FILE] [--rosbag DIR] ...
+                                                               a problem file (TOML or JSON)
 
 Exit status: 0 on success, 1 when the result is not feasible, 2 on bad input, 130 on Ctrl-C.
 """
@@ -10,6 +11,7 @@ Exit status: 0 on success, 1 when the result is not feasible, 2 on bad input, 13
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import sys
@@ -122,12 +124,21 @@ def write_outputs(result: Result, args: argparse.Namespace) -> None:
     if args.plot:
         result.trajectory.plot(args.plot, units=args.units)
         print(f"figure written to {args.plot}")
+    if getattr(args, "rosbag", None):
+        # ROS expects radians: a problem in degrees is converted.
+        degrees = args.units == "deg"
+        result.trajectory.to_rosbag(args.rosbag, topic=args.topic, convert_degrees=degrees)
+        converted = " (converted from degrees)" if degrees else ""
+        print(f"ROS 2 bag written to {args.rosbag}: one JointTrajectory on {args.topic}{converted}")
     if getattr(args, "convergence", None):
         result.plot_convergence(args.convergence)
         print(f"convergence figure written to {args.convergence}")
 
 
 def solve_file(args: argparse.Namespace) -> int:
+    if args.rosbag and os.path.exists(args.rosbag):
+        # Before the solve: rosbag2 never overwrites a bag.
+        raise FileExistsError(errno.EEXIST, "a ROS 2 bag is a new directory, and this exists already", args.rosbag)
     problem, settings, units = load_problem_file(args.problem)
     if args.free_knots is not None:
         problem = problem.with_free_knots(args.free_knots)
@@ -179,7 +190,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="solve a problem file (TOML or JSON)",
         description="Solve a problem file. Keys: waypoints (rows are via-points), max_velocity, "
         "max_acceleration, max_jerk; optional min_position, max_position, time_weight, jerk_weight, "
-        "free_knots, units, and a [solver] table of hstraj.solve settings. Flags override the file.",
+        "free_knots, joint_names, units, and a [solver] table of hstraj.solve settings. With urdf = and/or "
+        "joint_limits = (the robot's URDF and MoveIt joint_limits.yaml, paths relative to the file) the limits "
+        "come from those files and joint_names is required. Flags override the file.",
     )
     s.add_argument("problem", help="problem file, .toml or .json")
     s.add_argument("--iterations", type=int, help="Harmony Search iterations (default 200,000)")
@@ -203,6 +216,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--dt", type=float, default=0.01, help="sample step of --csv in seconds (default 0.01)")
     s.add_argument("--plot", metavar="FILE", help="write the trajectory figure")
     s.add_argument("--convergence", metavar="FILE", help="write the convergence figure")
+    s.add_argument(
+        "--rosbag",
+        metavar="DIR",
+        help='write a ROS 2 bag (a new directory) with the trajectory as one JointTrajectory (needs "hstraj[ros]")',
+    )
+    s.add_argument("--topic", default="/joint_trajectory", help="topic of --rosbag (default /joint_trajectory)")
     s.add_argument("--units", help="unit of the joint positions, for labels (default: the file's, else deg)")
     s.set_defaults(run=solve_file)
     return parser
