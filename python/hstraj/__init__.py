@@ -6,6 +6,7 @@ at both ends); the interval times are chosen by Harmony Search (Tangpattanakul &
 joint's velocity, acceleration and jerk limits. The numerical core is in Rust.
 """
 
+from ._batch import solve_many
 from ._compare import Comparison, MethodSummary, compare
 from ._core import FEASIBILITY_TOLERANCE, Evaluation, HarmonyConfig, Samples, Score, __version__
 from ._errors import (
@@ -43,4 +44,5 @@ __all__ = [
     "compare",
     "paper_problem",
     "solve",
+    "solve_many",
 ]

@@ -11,6 +11,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ._core import FEASIBILITY_TOLERANCE
+from ._errors import invalid
 from ._problem import Problem
 from ._result import Result, Status
 from ._validate import as_float_array
@@ -30,6 +31,11 @@ def _start(problem: Problem, x0) -> np.ndarray:
     """`x0` as a full decision vector: the intervals alone (free knots at their default
     positions) or the intervals and the free positions."""
     start = as_float_array("x0", x0, 1)
+    lengths = sorted({problem.n_intervals, problem.n_variables})
+    if start.shape[0] not in lengths:
+        expected = " or ".join(map(str, lengths))
+        what = "the intervals, or the intervals then the free positions" if problem.n_free else "one per interval"
+        raise invalid(f"x0 must have length {expected} ({what}), got {start.shape[0]}", "x0", value=start.shape[0])
     if start.shape[0] == problem.n_intervals and problem.n_free:
         start = problem.variables(start)
     problem._core.check_intervals(start[: problem.n_intervals], "x0")

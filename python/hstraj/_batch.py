@@ -1,0 +1,171 @@
+"""Many problems at once: `solve_many`, on the local cores or on any
+`concurrent.futures.Executor` (a Dask cluster's ``Client.get_executor()``, a
+`ProcessPoolExecutor`, ...)."""
+
+from __future__ import annotations
+
+import inspect
+import multiprocessing
+import os
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Union
+
+from ._errors import invalid, wrong_type
+from ._problem import Problem
+from ._result import Result
+from ._solve import METHODS, solve
+
+Outcome = Union[Result, Exception]
+
+#: Batches per worker when `solve_many` chooses the batch size: enough that a slow batch at
+#: the end does not leave the other workers idle for long, few enough that the cost of a
+#: task (pickling, a round trip to the worker: about 1 ms on a Dask cluster) stays small
+#: beside a paper-size solve (about 10 ms).
+BATCHES_PER_WORKER = 8
+
+
+def _one_thread_per_worker() -> None:
+    """The pool's initializer: one BLAS thread per worker process. Each worker is one of the
+    cores already; with numpy's OpenBLAS starting a thread per core in every worker, SLSQP's
+    small dense solves fought over the cores: 200 paper-size problems took 9.1 s on 2 workers
+    instead of 1.5 s (BENCHMARKS.md, "Many problems"). Dask's workers do the same through
+    their environment. threadpoolctl sets it at run time, after numpy has loaded."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
+
+
+def _solve_batch(problems: Sequence[Problem], options: Dict[str, Any]) -> List[Outcome]:
+    """Runs in the worker: each problem's result, or the error it raised, in order."""
+    outcomes: List[Outcome] = []
+    for problem in problems:
+        try:
+            outcomes.append(solve(problem, **options))
+        except Exception as err:  # noqa: BLE001 - returned in the problem's place, by design
+            outcomes.append(err)
+    return outcomes
+
+
+def _check_options(options: Dict[str, Any]) -> None:
+    """Options that no problem could take raise here, once, instead of once per problem."""
+    try:
+        inspect.signature(solve).bind(None, **options)
+    except TypeError:
+        unknown = sorted(set(options) - set(inspect.signature(solve).parameters))
+        raise wrong_type(
+            f"solve_many() got an unexpected keyword {unknown[0]!r} (not a solve option)", unknown[0]
+        ) from None
+    if "problem" in options:
+        raise wrong_type("solve_many takes the problems as its first argument, not problem=", "problem")
+    method = options.get("method")
+    if method is not None and method not in METHODS:
+        raise invalid(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}", "method", value=method)
+    if options.get("progress"):
+        raise invalid("progress= is per solve; solve_many(progress=True) shows one bar over the problems", "progress")
+
+
+def _workers(executor: Optional[Executor]) -> int:
+    if executor is None:
+        return os.cpu_count() or 1
+    for attribute in ("_max_workers",):  # ProcessPoolExecutor, ThreadPoolExecutor
+        if isinstance(getattr(executor, attribute, None), int):
+            return getattr(executor, attribute)
+    client = getattr(executor, "_client", None)  # dask.distributed's ClientExecutor
+    if client is not None:
+        try:
+            return max(1, sum(client.nthreads().values()))
+        except Exception:  # noqa: BLE001 - only a hint for the batch size
+            pass
+    return os.cpu_count() or 1
+
+
+def _local_pool(method: Optional[str], workers: int) -> Executor:
+    """Threads for Harmony Search alone, whose Rust core releases the GIL (1,000 paper-size
+    problems: 2.6 s on threads, 4.1 s on processes, 5.1 s in a loop); processes for every
+    method with a local solver, which holds the GIL in SciPy or casadi (5.1 s on processes,
+    10.5 s on threads, 7.9 s in a loop). BENCHMARKS.md, "Many problems"."""
+    if method == "hs":
+        return ThreadPoolExecutor(max_workers=workers)
+    return ProcessPoolExecutor(
+        max_workers=workers, mp_context=multiprocessing.get_context("spawn"), initializer=_one_thread_per_worker
+    )
+
+
+def _advance(bar, count: int):
+    """A done-callback that moves the progress bar by one batch."""
+    return lambda _future: bar.update(count)
+
+
+def solve_many(
+    problems: Iterable[Problem],
+    *,
+    executor: Optional[Executor] = None,
+    raise_errors: bool = False,
+    batch_size: Optional[int] = None,
+    progress: bool = False,
+    **solve_options,
+) -> List[Outcome]:
+    """Solve every problem with `hstraj.solve(problem, **solve_options)`; one `Result` per
+    problem, in order.
+
+    executor : a `concurrent.futures.Executor` to run on, e.g. a Dask cluster's
+        ``distributed.Client(...).get_executor()``, which spreads the problems over its
+        machines. By default one worker per local core: threads for ``method="hs"`` (the
+        Rust search releases the GIL), else a process pool (the local solvers hold it),
+        each measured the faster (BENCHMARKS.md, "Many problems"). The pool starts its
+        processes with "spawn", so a script that calls this needs the usual
+        ``if __name__ == "__main__":`` guard.
+    raise_errors : by default a problem whose solve raises gets that error (an
+        `HstrajError`, say) in its place in the list, and the others are solved all the same;
+        True raises the first such error, in the problems' order, instead.
+    batch_size : problems per task (default: the problems spread over 8 tasks per worker):
+        larger batches cost less per problem, smaller ones balance the load better.
+    progress : a tqdm bar over the problems.
+    **solve_options : any keyword of `hstraj.solve` (``method=``, ``iterations=``, ...).
+
+    Results come back as the problems were solved on the workers: the same values as a
+    `solve` call here, with their own wall times.
+    """
+    problems = list(problems)
+    for i, problem in enumerate(problems):
+        if not isinstance(problem, Problem):
+            raise wrong_type(f"problems[{i}] must be an hstraj.Problem, got {type(problem).__name__}", "problems")
+    _check_options(solve_options)
+    if executor is not None and not isinstance(executor, Executor):
+        raise wrong_type(
+            f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}", "executor", executor
+        )
+    if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
+        raise invalid(f"batch_size must be a positive int, got {batch_size!r}", "batch_size", value=batch_size)
+    if not problems:
+        return []
+    workers = _workers(executor)
+    size = batch_size or max(1, -(-len(problems) // (BATCHES_PER_WORKER * workers)))
+    batches = [problems[i : i + size] for i in range(0, len(problems), size)]
+    own = executor is None
+    pool = _local_pool(solve_options.get("method"), min(workers, len(batches))) if own else executor
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(problems), unit="problem")
+    futures: List[Future] = []
+    try:
+        futures = [pool.submit(_solve_batch, batch, solve_options) for batch in batches]
+        if bar is not None:
+            for future, batch in zip(futures, batches):
+                future.add_done_callback(_advance(bar, len(batch)))
+        outcomes: List[Outcome] = []
+        for future in futures:
+            for outcome in future.result():
+                if raise_errors and isinstance(outcome, Exception):
+                    raise outcome
+                outcomes.append(outcome)
+        return outcomes
+    finally:
+        for future in futures:
+            future.cancel()
+        if own:
+            pool.shutdown(wait=True, cancel_futures=True)
+        if bar is not None:
+            bar.close()

@@ -1,0 +1,110 @@
+"""hstraj.solve_many: order, errors in place, executors (threads, processes, a real Dask
+LocalCluster), and its argument checks."""
+
+import pickle
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import hstraj
+
+
+def paper_like(count, seed=0):
+    rng = np.random.default_rng(seed)
+    paper = hstraj.paper_problem()
+    w = np.asarray(paper.waypoints)
+    return [
+        hstraj.Problem(
+            w + rng.uniform(-20, 20, size=w.shape), paper.max_velocity, paper.max_acceleration, paper.max_jerk
+        )
+        for _ in range(count)
+    ]
+
+
+@pytest.fixture(scope="module")
+def batch():
+    return paper_like(6)
+
+
+@pytest.fixture(scope="module")
+def expected(batch):
+    return [hstraj.solve(p, method="sqp").total_time for p in batch]
+
+
+def totals(outcomes):
+    return [o.total_time for o in outcomes]
+
+
+def test_threads_keep_the_order_and_the_values(batch, expected):
+    with ThreadPoolExecutor(2) as pool:
+        outcomes = hstraj.solve_many(batch, executor=pool, method="sqp", batch_size=1)
+    assert totals(outcomes) == expected
+    assert [o.problem for o in outcomes] == batch
+
+
+def test_the_default_process_pool(batch, expected):
+    outcomes = hstraj.solve_many(batch, method="sqp")
+    assert all(isinstance(o, hstraj.Result) for o in outcomes)
+    # One BLAS thread per worker against this process's own: SLSQP's rounding may differ.
+    np.testing.assert_allclose(totals(outcomes), expected, rtol=1e-12)
+
+
+def test_an_error_stays_in_its_place_or_is_raised(batch):
+    # x0 has one value per interval: right for the paper-size problems (5 intervals), wrong
+    # for one with 2 via-points (3), which fails in its solve, on a worker, alone.
+    short = hstraj.Problem([[0.0, 0.0], [10.0, -5.0]], 50.0, 100.0, 500.0)
+    x0 = np.full(5, 1.0)
+    with ThreadPoolExecutor(2) as pool:
+        outcomes = hstraj.solve_many([batch[0], short, batch[1]], executor=pool, method="sqp", x0=x0, batch_size=1)
+        assert isinstance(outcomes[0], hstraj.Result) and outcomes[0].feasible
+        assert isinstance(outcomes[1], hstraj.InvalidArgumentError) and outcomes[1].quantity == "x0"
+        assert isinstance(outcomes[2], hstraj.Result) and outcomes[2].feasible
+        assert outcomes[0].total_time == hstraj.solve(batch[0], method="sqp", x0=x0).total_time
+        with pytest.raises(hstraj.InvalidArgumentError, match="x0"):
+            hstraj.solve_many([batch[0], short, batch[1]], executor=pool, method="sqp", x0=x0, raise_errors=True)
+    # The same through the default process pool: the error crosses the process boundary.
+    outcomes = hstraj.solve_many([short, batch[0]], method="sqp", x0=x0, batch_size=1)
+    assert isinstance(outcomes[0], hstraj.InvalidArgumentError) and outcomes[0].quantity == "x0"
+    assert isinstance(outcomes[1], hstraj.Result)
+
+
+def test_arguments_are_checked_before_any_work(batch):
+    with pytest.raises(hstraj.ArgumentTypeError, match=r"problems\[1\]"):
+        hstraj.solve_many([batch[0], "not a problem"])
+    with pytest.raises(hstraj.ArgumentTypeError, match="iteration"):
+        hstraj.solve_many(batch, iteration=5)
+    with pytest.raises(hstraj.InvalidArgumentError, match="method"):
+        hstraj.solve_many(batch, method="newton")
+    with pytest.raises(hstraj.ArgumentTypeError, match="executor"):
+        hstraj.solve_many(batch, executor="dask")
+    with pytest.raises(hstraj.InvalidArgumentError, match="batch_size"):
+        hstraj.solve_many(batch, batch_size=0)
+    assert hstraj.solve_many([]) == []
+
+
+def test_results_and_errors_pickle(batch):
+    # What crosses a process or machine boundary.
+    result = hstraj.solve(batch[0], method="sqp")
+    again = pickle.loads(pickle.dumps(result))
+    assert again.total_time == result.total_time and again.problem == result.problem
+    error = hstraj.InvalidArgumentError("x0 bad", quantity="x0", value=3)
+    assert pickle.loads(pickle.dumps(error)).quantity == "x0"
+
+
+def test_on_a_dask_local_cluster(batch, expected):
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        outcomes = hstraj.solve_many(batch, executor=client.get_executor(), method="sqp")
+        assert len(client.scheduler_info()["workers"]) == 2
+    assert all(isinstance(o, hstraj.Result) and o.feasible for o in outcomes)
+    np.testing.assert_allclose(totals(outcomes), expected, rtol=1e-12)
+
+
+def test_harmony_search_on_the_default_threads_is_bit_identical(batch, capsys):
+    outcomes = hstraj.solve_many(batch, method="hs", iterations=3000, seed=4, progress=True)
+    assert totals(outcomes) == [hstraj.solve(p, method="hs", iterations=3000, seed=4).total_time for p in batch]
+    assert "6/6" in capsys.readouterr().err  # the bar over the problems
