@@ -159,7 +159,10 @@ def test_bad_free_positions_are_refused():
         bad = np.zeros((3, 6))
         bad[1, 2] = np.nan
         p.evaluate(h, bad)
-    with pytest.raises(hstraj.InvalidArgumentError, match=r"x0 must have length 8 or 26 \(the intervals, or the intervals then the free positions\), got 9"):
+    with pytest.raises(
+        hstraj.InvalidArgumentError,
+        match=r"x0 must have length 8 or 26 \(the intervals, or the intervals then the free positions\), got 9",
+    ):
         hstraj.solve(p, method="sqp", x0=np.ones(p.n_intervals + 1))
 
 

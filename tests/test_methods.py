@@ -131,12 +131,18 @@ def test_compare_without_the_paper_rows():
 
 @pytest.mark.parametrize("joints,points", [(1, 2), (2, 3), (6, 4), (7, 6), (3, 8), (6, 12), (1, 20)])
 def test_ipopt_agrees_with_slsqp(joints, points):
+    # Both solve the same KKT conditions: each one's optimum is a fixed point of the other.
+    # (Which local optimum each reaches from the naive start can depend on the SciPy version:
+    # on (1, 20) SciPy 1.13's SLSQP reaches 32.754 s, 1.16's and IPOPT 34.593 s.)
     problem = random_problem(300 + 10 * joints + points, joints, points)
     ipopt = hstraj.solve(problem, method="ipopt")
     sqp = hstraj.solve(problem, method="sqp")
     assert ipopt.method == "ipopt" and ipopt.success
-    assert ipopt.total_time == pytest.approx(sqp.total_time, rel=1e-9)
     assert_respects_limits_densely(ipopt)
+    from_sqp = hstraj.solve(problem, method="ipopt", x0=sqp.intervals)
+    assert from_sqp.total_time == pytest.approx(sqp.total_time, rel=1e-9)
+    from_ipopt = hstraj.solve(problem, method="sqp", x0=ipopt.intervals)
+    assert from_ipopt.total_time == pytest.approx(ipopt.total_time, rel=1e-9)
 
 
 def test_ipopt_with_position_limits_and_the_jerk_objective(paper):
@@ -149,3 +155,22 @@ def test_ipopt_with_position_limits_and_the_jerk_objective(paper):
     # IPOPT holds position limits at the knots; the exact check between them is the core's.
     r = hstraj.solve(limited, method="ipopt")
     assert r.x.shape == (5,) and np.isfinite(r.total_time)
+
+
+def test_tight_position_limits_give_a_feasible_result_whatever_the_local_solver():
+    # Limits 1 deg outside the via-points' range: IPOPT (which holds them at the knots only)
+    # ends 0.1 deg outside between knots, and an SLSQP polish from Harmony Search's point has
+    # stopped early (SciPy 1.13). Every method but the pure search returns a feasible motion.
+    base = hstraj.paper_problem()
+    lo, hi = base.waypoints.min(axis=0) - 1.0, base.waypoints.max(axis=0) + 1.0
+    p = hstraj.Problem(
+        base.waypoints, base.max_velocity, base.max_acceleration, base.max_jerk, min_position=lo, max_position=hi
+    )
+    raw = hstraj._ipopt.solve_ipopt(p, hstraj._sqp.naive_start(p))
+    assert not raw.feasible  # what the guard is for
+    for method in ("auto", "sqp", "ipopt", "hybrid"):
+        r = hstraj.solve(p, method=method)
+        assert r.feasible, (method, r.evaluation.max_violation, r.message)
+        assert_respects_limits_densely(r)
+    guarded = hstraj.solve(p, method="ipopt")
+    assert guarded.method == "ipopt" and "position limit" in guarded.message

@@ -21,7 +21,7 @@ from typing import Callable, Dict, List, Sequence, Tuple
 import numpy as np
 
 from ._problem import Problem
-from ._result import Result, best_of
+from ._result import Result, Status, best_of
 
 
 def _allowed_span(kinds: Sequence[str], via_interval: int) -> Tuple[int, int]:
@@ -101,6 +101,34 @@ def random_starts(problem: Problem, count: int, seed: int = 0) -> List[np.ndarra
     return out
 
 
+def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List[Result]:
+    """Where every IPOPT solve of a level violates a position limit between knots (IPOPT
+    holds them at the knots only): SLSQP, whose constraints hold them between knots too,
+    from each insertion start in turn until one ends feasible; and those starts themselves,
+    the previous level's motion with the new knots on it, which are feasible whenever that
+    motion was. So a level is never worse than the one before. (SciPy 1.13's SLSQP stopped
+    on "Singular matrix E in LSQ subproblem" from the first start of the paper's problem
+    with position limits, at an infeasible point; SciPy 1.16's did not.)"""
+    from ._sqp import solve_sqp
+
+    results: List[Result] = []
+    for z in insertions:
+        results.append(solve_sqp(level, z))
+        if results[-1].feasible:
+            break
+    results += [
+        Result(
+            level,
+            z,
+            method="continuation",
+            status=Status.STOPPED,
+            message="the previous level's motion with the new knots on it (no local solver improved on it)",
+        )
+        for z in insertions
+    ]
+    return results
+
+
 def continuation(problem: Problem, base: Result, method: str) -> Result:
     """The free-knot `problem` solved level by level from `base`, a result of the same
     via-points and limits without free knots, with IPOPT at every level; the last level's
@@ -118,12 +146,7 @@ def continuation(problem: Problem, base: Result, method: str) -> Result:
             starts += random_starts(level, RANDOM_STARTS)
         results = [solver.solve(z) for z in starts]
         if not any(r.feasible for r in results):
-            # IPOPT holds position limits at the knots only. SLSQP's constraints hold them
-            # between knots too, and its start, the previous level's motion with the new
-            # knots on it, is feasible.
-            from ._sqp import solve_sqp
-
-            results.append(solve_sqp(level, starts[1]))
+            results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
         nit += sum(r.nit for r in results)
         nfev += sum(r.nfev for r in results)
         best = best_of(results)

@@ -294,7 +294,15 @@ class IpoptSolver:
         start[:nh] = np.maximum(start[:nh], lbx[:nh])
         unit = float(problem._core.objective(z0))
         with _interrupts() as interrupted:
-            solution = self.solver(x0=start, p=unit, lbx=lbx, ubx=ubx, lbg=model.lbg, ubg=model.ubg)
+            try:
+                solution = self.solver(x0=start, p=unit, lbx=lbx, ubx=ubx, lbg=model.lbg, ubg=model.ubg)
+            except SystemError:
+                # On Python 3.13 (casadi 3.8) the interrupted call returns with the
+                # KeyboardInterrupt still set, which Python turns into a SystemError: the
+                # point IPOPT reached is lost, and the (feasible) start is what is left.
+                if not interrupted[0]:
+                    raise
+                solution = {"x": start}
         stats = self.solver.stats()
         x = np.array(solution["x"]).ravel()
         z = x[: nh + problem.n_free * problem.n_joints].copy()

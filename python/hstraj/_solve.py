@@ -127,7 +127,7 @@ def solve(
         if problem.n_free or wants_search:
             method = "hybrid"
         elif problem.n_points > SLSQP_UP_TO:
-            return solve_ipopt(problem, naive_start(problem))
+            return _within_position_limits(problem, solve_ipopt(problem, naive_start(problem)))
         elif problem.n_points > AUTO_HS_UP_TO:
             return solve_sqp(problem)
         else:
@@ -162,13 +162,44 @@ def solve(
     return harmony_search(problem, settings, time_limit=time_limit, progress=bool(progress))
 
 
+def _within_position_limits(problem: Problem, result: Result) -> Result:
+    """`result`, or, where it violates a position limit, the best of it and SLSQP from it and
+    from the naive start. IPOPT holds position limits at the knots only, and an SLSQP polish
+    can stop early ("Singular matrix E in LSQ subproblem", seen with SciPy 1.13 on the paper's
+    problem with position limits); SLSQP's constraints hold the limits between knots too.
+    Limits of velocity, acceleration and jerk need no such guard: the exact time scaling makes
+    every result feasible for them."""
+    if result.feasible or problem.min_position is None:
+        return result
+    from_result = solve_sqp(problem, result.x)
+    candidates = [result, from_result] if from_result.feasible else [result, from_result, solve_sqp(problem)]
+    best = best_of(candidates)
+    if best is result:
+        return result
+    return Result(
+        problem,
+        best.x,
+        method=result.method,
+        status=best.status,
+        message=f"{best.message} (SLSQP, after {result.method} violated a position limit)",
+        nit=sum(r.nit for r in candidates),
+        nfev=sum(r.nfev for r in candidates),
+        history=result.history,
+        history_iterations=result.history_iterations,
+        seed=result.seed,
+        wall_time=sum(r.wall_time for r in candidates),
+        runs=result.runs,
+        settings={**result.settings, "position_limit_fallback": "SLSQP"},
+    )
+
+
 def _search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Result:
     """Harmony Search, then SLSQP (IPOPT beyond `SLSQP_UP_TO` via-points) from its best: the
     better point, with the local solver's verdict and both solvers' counts."""
     result = harmony_search(problem, settings, time_limit=time_limit, progress=progress)
     polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else solve_ipopt
     polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
-    keep = best_of((polished, result))
+    keep = _within_position_limits(problem, best_of((polished, result)))
     return Result(
         problem,
         keep.x,
@@ -215,9 +246,9 @@ def _local(problem: Problem, method: str, x0) -> Result:
     """SLSQP or IPOPT from `x0`, or from the default start."""
     local = solve_sqp if method == "sqp" else solve_ipopt
     if x0 is not None:
-        return local(problem, x0)
+        return _within_position_limits(problem, local(problem, x0))
     if not problem.n_free:
-        return local(problem, naive_start(problem))
+        return _within_position_limits(problem, local(problem, naive_start(problem)))
     base = problem.with_free_knots(0)
     start = continuation(problem, local(base, naive_start(base)), method)
     if method == "ipopt":
