@@ -112,3 +112,15 @@ def test_cli_writes_the_robot_example_bag_with_its_joint_names(tmp_path):
         text=True,
     )
     assert again.returncode == 2 and "exists already" in again.stderr and again.stdout == ""
+
+
+def test_cli_refuses_a_bad_topic_before_solving(tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-m", "hstraj", "solve", str(EXAMPLES / "paper.json"), "--rosbag", str(tmp_path / "b")]
+        + ["--topic", "/bad topic"],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 2 and out.stdout == ""
+    assert "not a valid ROS 2 topic name" in out.stderr
+    assert not (tmp_path / "b").exists()

@@ -143,7 +143,9 @@ def solve_many(
     size = batch_size or max(1, -(-len(problems) // (BATCHES_PER_WORKER * workers)))
     batches = [problems[i : i + size] for i in range(0, len(problems), size)]
     own = executor is None
-    pool = _local_pool(solve_options.get("method"), min(workers, len(batches))) if own else executor
+    pool: Executor = (
+        _local_pool(solve_options.get("method"), min(workers, len(batches))) if executor is None else executor
+    )
     bar = None
     if progress:
         from tqdm.auto import tqdm

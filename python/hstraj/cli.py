@@ -22,6 +22,7 @@ from ._errors import HstrajError
 from ._io import load_problem_file
 from ._paper import PAPER_RESULTS, paper_problem
 from ._result import Result
+from ._rosbag import check_topic
 from ._solve import HS_SETTINGS, LOCAL_METHODS, METHODS, solve
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_BAD_INPUT = 0, 1, 2
@@ -136,9 +137,11 @@ def write_outputs(result: Result, args: argparse.Namespace) -> None:
 
 
 def solve_file(args: argparse.Namespace) -> int:
-    if args.rosbag and os.path.exists(args.rosbag):
-        # Before the solve: rosbag2 never overwrites a bag.
-        raise FileExistsError(errno.EEXIST, "a ROS 2 bag is a new directory, and this exists already", args.rosbag)
+    if args.rosbag:
+        # Before the solve: rosbag2 never overwrites a bag, and the topic must be valid.
+        if os.path.exists(args.rosbag):
+            raise FileExistsError(errno.EEXIST, "a ROS 2 bag is a new directory, and this exists already", args.rosbag)
+        check_topic(args.topic)
     problem, settings, units = load_problem_file(args.problem)
     if args.free_knots is not None:
         problem = problem.with_free_knots(args.free_knots)
