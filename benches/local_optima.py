@@ -13,9 +13,9 @@ import argparse
 import time
 
 import numpy as np
-from random_problems import random_problem
 
 import hstraj
+from random_problems import random_problem
 
 CASES = [(j, m, s) for j in (1, 3, 6) for m in (8, 12, 20, 30, 40) for s in (0, 1)]
 
@@ -42,10 +42,8 @@ def main() -> None:
                     best = min(best, r.total_time)
         gap = default.total_time / best - 1
         gaps.append(gap)
-        print(
-            f"| {joints} | {points} | {seed} | {default.total_time:.6f} | {wall * 1e3:.0f} ms | {best:.6f} | {gap:.1e} |",
-            flush=True,
-        )
+        cells = [joints, points, seed, f"{default.total_time:.6f}", f"{wall * 1e3:.0f} ms", f"{best:.6f}", f"{gap:.1e}"]
+        print("| " + " | ".join(map(str, cells)) + " |", flush=True)
     gaps = np.array(gaps)
     print(
         f"\n{np.sum(gaps > 1e-9)} of {len(gaps)} problems: the default above the best start by more than 1e-9 "
