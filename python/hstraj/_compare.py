@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -102,7 +102,7 @@ def compare(problem: Problem, seeds: int = 20, *, verbose: bool = True) -> Compa
     count = as_int("seeds", seeds)
     if count < 1:
         raise invalid(f"seeds must be at least 1, got {count}", "seeds", value=count)
-    plans = [
+    plans: List[Tuple[str, Dict[str, Any], int]] = [
         ("HS, 10,000 iterations", dict(method="hs", iterations=10_000), count),
         ("HS, 200,000 iterations", dict(method="hs", iterations=200_000), count),
         (
@@ -119,7 +119,8 @@ def compare(problem: Problem, seeds: int = 20, *, verbose: bool = True) -> Compa
     summaries = []
     for name, settings, repeats in plans:
         seeded = settings["method"] != "sqp"  # SLSQP is deterministic and takes no seed
-        results: List[Result] = [solve(problem, **settings, **({"seed": s} if seeded else {})) for s in range(repeats)]
+        seed_options: List[Dict[str, Any]] = [{"seed": s} if seeded else {} for s in range(repeats)]
+        results: List[Result] = [solve(problem, **settings, **seed) for seed in seed_options]
         summaries.append(
             MethodSummary(
                 name,

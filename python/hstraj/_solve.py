@@ -5,7 +5,7 @@ solver. Dispatches to the back ends (`_sqp`, `_ipopt`, `_continuation`); `Result
 from __future__ import annotations
 
 import time
-from typing import Optional, Sequence
+from typing import Any, Dict, Optional, Sequence
 
 from ._continuation import continuation
 from ._core import HarmonyConfig, SearchRun
@@ -101,7 +101,7 @@ def solve(
         method = "auto"
     if method not in METHODS:
         raise invalid(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}", "method", value=method)
-    given = {
+    given: Dict[str, Any] = {
         name: value
         for name, value in dict(
             iterations=iterations,

@@ -57,7 +57,7 @@ def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, uni
             if limit is not None:
                 for sign in (1, -1):
                     ax.axhline(sign * limit[j], color="C3", ls="--", lw=0.9)
-            if name == "position" and problem.min_position is not None:
+            if name == "position" and problem.min_position is not None and problem.max_position is not None:
                 for bound in (problem.min_position[j], problem.max_position[j]):
                     ax.axhline(bound, color="C3", ls="--", lw=0.9)
             for tk in trajectory.knot_times:
