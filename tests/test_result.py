@@ -123,3 +123,33 @@ def test_solve_with_a_config_equals_solve_with_keywords(paper):
     b = hstraj.solve(paper, method="hs", iterations=5_000, seed=9, hms=6)
     c = hstraj.solve(paper, method="hs", config=hstraj.HarmonyConfig(iterations=5_000, hms=6), seed=9)
     assert np.array_equal(a.x, b.x) and np.array_equal(a.x, c.x)
+
+
+def test_evaluation_and_score_pickle_with_every_field():
+    p = hstraj.paper_problem()
+    h = np.array([0.8, 2.2, 3.0, 1.8, 0.9])
+    evaluation, score = p.evaluate(h), p.score(h)
+    again = pickle.loads(pickle.dumps(evaluation))
+    for name in (
+        "intervals",
+        "peak_velocity",
+        "peak_acceleration",
+        "peak_jerk",
+        "lowest_position",
+        "highest_position",
+        "jerk_squared_integral",
+    ):
+        np.testing.assert_array_equal(getattr(again, name), getattr(evaluation, name))
+        assert not getattr(again, name).flags.writeable
+    for name in ("objective", "max_violation", "feasible", "total_time"):
+        assert getattr(again, name) == getattr(evaluation, name)
+    score_again = pickle.loads(pickle.dumps(score))
+    assert (score_again.scale, score_again.total_time, score_again.objective, score_again.violation) == (
+        score.scale,
+        score.total_time,
+        score.objective,
+        score.violation,
+    )
+    with pytest.raises(hstraj.InvalidArgumentError, match="peak_jerk must have length 6"):
+        kwargs = evaluation.__getnewargs_ex__()[1]
+        hstraj.Evaluation(**{**kwargs, "peak_jerk": np.ones(5)})

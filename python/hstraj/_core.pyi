@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension (rust/python/). Private: use the `hstraj` API."""
 
-from typing import Callable, Optional, Sequence, Tuple, final
+from typing import Any, Callable, Optional, Sequence, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
@@ -93,6 +93,22 @@ class HarmonyConfig:
 class Evaluation:
     """Exact peaks of a motion at given interval times (arrays are per joint)."""
 
+    def __new__(
+        cls,
+        *,
+        intervals: npt.NDArray[np.float64],
+        peak_velocity: npt.NDArray[np.float64],
+        peak_acceleration: npt.NDArray[np.float64],
+        peak_jerk: npt.NDArray[np.float64],
+        lowest_position: npt.NDArray[np.float64],
+        highest_position: npt.NDArray[np.float64],
+        jerk_squared_integral: npt.NDArray[np.float64],
+        objective: float,
+        max_violation: float,
+        feasible: bool,
+        total_time: float,
+    ) -> Evaluation: ...
+    def __getnewargs_ex__(self) -> Tuple[Tuple[()], dict[str, Any]]: ...
     @property
     def intervals(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -120,6 +136,8 @@ class Evaluation:
 class Score:
     """A shape scaled to its best feasible duration."""
 
+    def __new__(cls, *, scale: float, total_time: float, objective: float, violation: float) -> Score: ...
+    def __getnewargs_ex__(self) -> Tuple[Tuple[()], dict[str, Any]]: ...
     @property
     def scale(self) -> float: ...
     @property

@@ -1,10 +1,13 @@
 //! Frozen result types that wrap the core's own (the tokenizers pattern: getters over a
 //! Rust value, no dicts or positional tuples across the boundary).
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
-use super::arrays::{counts, matrix, vector};
+use super::arrays::{counts, matrix, slice, vector};
+use super::errors::{internal_error, to_py};
+use crate::error::HstrajError;
 use crate::evaluate::{objective_at, Peaks, Score};
 use crate::problem::Problem;
 use crate::search::SearchResult;
@@ -51,6 +54,87 @@ impl PyEvaluation {
 
 #[pymethods]
 impl PyEvaluation {
+    /// An evaluation from its fields: what unpickling calls (an evaluation is made by
+    /// `Problem.evaluate`, not by hand). Per-joint arrays must have one length.
+    #[new]
+    #[pyo3(signature = (*, intervals, peak_velocity, peak_acceleration, peak_jerk, lowest_position, highest_position,
+        jerk_squared_integral, objective, max_violation, feasible, total_time))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_fields(
+        py: Python<'_>,
+        intervals: PyReadonlyArray1<'_, f64>,
+        peak_velocity: PyReadonlyArray1<'_, f64>,
+        peak_acceleration: PyReadonlyArray1<'_, f64>,
+        peak_jerk: PyReadonlyArray1<'_, f64>,
+        lowest_position: PyReadonlyArray1<'_, f64>,
+        highest_position: PyReadonlyArray1<'_, f64>,
+        jerk_squared_integral: PyReadonlyArray1<'_, f64>,
+        objective: f64,
+        max_violation: f64,
+        feasible: bool,
+        total_time: f64,
+    ) -> PyResult<PyEvaluation> {
+        let per_joint = [
+            ("peak_velocity", &peak_velocity),
+            ("peak_acceleration", &peak_acceleration),
+            ("peak_jerk", &peak_jerk),
+            ("lowest_position", &lowest_position),
+            ("highest_position", &highest_position),
+            ("jerk_squared_integral", &jerk_squared_integral),
+        ];
+        let joints = peak_velocity.len()?;
+        let mut copies = Vec::with_capacity(per_joint.len());
+        for (name, array) in per_joint {
+            let values = slice(name, array)?;
+            if values.len() != joints {
+                let hint = " (one per joint, as peak_velocity)";
+                return Err(to_py(HstrajError::WrongLength {
+                    quantity: name,
+                    expected: joints,
+                    hint,
+                    got: values.len(),
+                }));
+            }
+            copies.push(vector(py, values)?);
+        }
+        let [peak_velocity, peak_acceleration, peak_jerk, lowest_position, highest_position, jerk_squared_integral]: [_;
+            6] = copies.try_into().map_err(|_| internal_error("six per-joint arrays"))?;
+        Ok(PyEvaluation {
+            intervals: vector(py, slice("intervals", &intervals)?)?,
+            peak_velocity,
+            peak_acceleration,
+            peak_jerk,
+            lowest_position,
+            highest_position,
+            jerk_squared_integral,
+            objective,
+            max_violation,
+            feasible,
+            total_time,
+        })
+    }
+
+    /// Pickle through the keyword constructor.
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        let fields = PyDict::new(py);
+        for (name, array) in [
+            ("intervals", &self.intervals),
+            ("peak_velocity", &self.peak_velocity),
+            ("peak_acceleration", &self.peak_acceleration),
+            ("peak_jerk", &self.peak_jerk),
+            ("lowest_position", &self.lowest_position),
+            ("highest_position", &self.highest_position),
+            ("jerk_squared_integral", &self.jerk_squared_integral),
+        ] {
+            fields.set_item(name, array.clone_ref(py))?;
+        }
+        fields.set_item("objective", self.objective)?;
+        fields.set_item("max_violation", self.max_violation)?;
+        fields.set_item("feasible", self.feasible)?;
+        fields.set_item("total_time", self.total_time)?;
+        Ok((PyTuple::empty(py), fields))
+    }
+
     /// The interval times evaluated.
     #[getter]
     fn intervals(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
@@ -118,6 +202,23 @@ impl From<Score> for PyScore {
 
 #[pymethods]
 impl PyScore {
+    /// A score from its fields: what unpickling calls (`Problem.score` makes them).
+    #[new]
+    #[pyo3(signature = (*, scale, total_time, objective, violation))]
+    fn from_fields(scale: f64, total_time: f64, objective: f64, violation: f64) -> PyScore {
+        PyScore { scale, total_time, objective, violation }
+    }
+
+    /// Pickle through the keyword constructor.
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        let fields = PyDict::new(py);
+        fields.set_item("scale", self.scale)?;
+        fields.set_item("total_time", self.total_time)?;
+        fields.set_item("objective", self.objective)?;
+        fields.set_item("violation", self.violation)?;
+        Ok((PyTuple::empty(py), fields))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Score(scale={:?}, total_time={:?}, objective={:?}, violation={:?})",
