@@ -1,6 +1,7 @@
 """Problem.from_robot: limits from a URDF and MoveIt's joint_limits.yaml, their precedence,
 and the errors for what is missing or malformed."""
 
+import ast
 import math
 import pickle
 import subprocess
@@ -190,3 +191,16 @@ def test_problem_file_with_robot_files(tmp_path, files):
     problem_file.write_text('urdf = "two.urdf"\njoint_names = ["a", "b"]\nwaypoints = [[0.0, 0.0], [0.5, -0.5]]\n')
     out = subprocess.run([sys.executable, "-m", "hstraj", "solve", str(problem_file)], capture_output=True, text=True)
     assert out.returncode == 2 and "has no acceleration limit in" in out.stderr and "two.urdf" in out.stderr
+
+
+def test_the_readme_robot_example_runs_as_written(tmp_path):
+    readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
+    section = readme[readme.index("## Robots:") :]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    (tmp_path / "example.py").write_text(code)
+    (tmp_path / "examples").symlink_to(EXAMPLES)
+    out = subprocess.run([sys.executable, "example.py"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    totals = ast.literal_eval(out.stdout.strip())  # the printed list of total times
+    assert len(totals) == 8 and totals == sorted(totals)  # moving the middle point further costs time
+    assert (tmp_path / "ur5e_bag" / "metadata.yaml").exists()
