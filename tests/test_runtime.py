@@ -148,7 +148,9 @@ IPOPT_SOLVE = textwrap.dedent(
         solver.solve(naive_start(problem))
         print("finished", flush=True)
     except KeyboardInterrupt as err:
-        print("interrupted", err.result.status, err.result.feasible, flush=True)
+        # The point IPOPT reached, not its start: it made iterations, and it is shorter.
+        shorter = err.result.total_time < problem.score(naive_start(problem)[: problem.n_intervals]).total_time
+        print("interrupted", err.result.status, err.result.feasible, err.result.nit > 0 and shorter, flush=True)
         raise
     """
 )
@@ -164,5 +166,38 @@ def test_ctrl_c_stops_an_ipopt_solve_with_its_point():
     out, err = child.communicate(timeout=60)
     if out.strip() == "finished":
         pytest.skip("the solve ended before the signal (a fast machine)")
-    assert out.split() == ["interrupted", "interrupted", "True"], (out, err[-500:])
+    assert out.split() == ["interrupted", "interrupted", "True", "True"], (out, err[-500:])
     assert "KeyboardInterrupt" in err
+    assert "WARNING" not in err  # casadi's own interrupt path is not taken
+
+
+FREE_KNOT_SOLVE = textwrap.dedent(
+    """
+    import hstraj
+    problem = hstraj.paper_problem().with_free_knots(4)
+    print("started", flush=True)
+    try:
+        hstraj.solve(problem, method="ipopt")
+        print("finished", flush=True)
+    except KeyboardInterrupt as err:
+        r = err.result
+        print("interrupted", r.status, r.feasible, r.problem == problem, r.total_time < 8.6, flush=True)
+        raise
+    """
+)
+
+
+def test_ctrl_c_in_the_free_knot_continuation_gives_a_motion_of_the_callers_problem():
+    child = subprocess.Popen(
+        [sys.executable, "-c", FREE_KNOT_SOLVE], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(1.0)  # inside the continuation's first levels (the whole solve takes seconds)
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=60)
+    if out.strip() == "finished":
+        pytest.skip("the solve ended before the signal (a fast machine)")
+    # Every free knot of the caller's problem present, the motion feasible and no longer
+    # than the paper's spline (the continuation starts from its optimum).
+    assert out.split() == ["interrupted", "interrupted", "True", "True", "True"], (out, err[-500:])
+    assert "WARNING" not in err

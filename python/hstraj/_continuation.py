@@ -138,19 +138,40 @@ def continuation(problem: Problem, base: Result, method: str) -> Result:
 
     began = time.perf_counter()
     best, nit, nfev, record = base, base.nit, base.nfev, [base.total_time]
-    for counts in levels(problem.free_knots):
-        level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
-        solver = IpoptSolver(level)
-        starts = [naive_start(level)] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
-        if level is problem and max(counts) <= RANDOM_UP_TO:
-            starts += random_starts(level, RANDOM_STARTS)
-        results = [solver.solve(z) for z in starts]
-        if not any(r.feasible for r in results):
-            results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
-        nit += sum(r.nit for r in results)
-        nfev += sum(r.nfev for r in results)
-        best = best_of(results)
-        record.append(best.total_time)
+    try:
+        for counts in levels(problem.free_knots):
+            level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
+            solver = IpoptSolver(level)
+            starts = [naive_start(level)] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
+            if level is problem and max(counts) <= RANDOM_UP_TO:
+                starts += random_starts(level, RANDOM_STARTS)
+            results = [solver.solve(z) for z in starts]
+            if not any(r.feasible for r in results):
+                results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
+            nit += sum(r.nit for r in results)
+            nfev += sum(r.nfev for r in results)
+            best = best_of(results)
+            record.append(best.total_time)
+    except KeyboardInterrupt as err:
+        # The best motion so far (of the level reached, or of the last finished one), with
+        # the knots still missing inserted on it: a result of the caller's problem.
+        reached = getattr(err, "result", None)
+        point = best_of([best] + ([reached] if reached is not None else []))
+        same = tuple(point.problem.free_knots) == tuple(problem.free_knots)
+        interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best motion so far is in .result")
+        interrupted.result = Result(  # type: ignore[attr-defined]
+            problem,
+            point.x if same else insert_knots(point, problem, longest),
+            method=method,
+            status=Status.INTERRUPTED,
+            message="interrupted (Ctrl-C) in the continuation: the best motion so far, the knots still missing on it",
+            nit=nit,
+            nfev=nfev,
+            seed=base.seed,
+            wall_time=base.wall_time + time.perf_counter() - began,
+            settings={**base.settings, "start": "continuation", "continuation_total_times": record},
+        )
+        raise interrupted from None
     return Result(
         problem,
         best.x,

@@ -73,6 +73,12 @@ FEASIBLE_START_OPTIONS = {
 #: scaling of the result misses by 1e-5 (measured on the paper's problem with 4 free knots);
 #: at this floor the optimum is the same to 1e-8 and the scaling exact.
 INTERVAL_FLOOR = 1e-3
+#: How often a free-knot solve asks whether Ctrl-C came (every that many IPOPT iterations).
+#: Its iterations take about a millisecond and its portfolio makes hundreds, so asking at each
+#: cost 8% of the paper's e = 1 solve (527 against 488 ms, medians of 11, side by side);
+#: without free knots an iteration takes 10-30 ms at the sizes where a Ctrl-C matters, and
+#: asking at each costs nothing measurable (507 against 505 ms at 128 x 6).
+STOP_CHECK_EVERY_FREE = 10
 
 
 def _casadi():
@@ -228,12 +234,16 @@ class _Model:
 
 
 @contextlib.contextmanager
-def _interrupts() -> Iterator[List[bool]]:
-    """Notes a Ctrl-C during an IPOPT solve. casadi checks for it between iterations, stops
-    IPOPT (within 0.2 s, measured) and returns normally; this handler records that it came,
-    so that the caller can raise `KeyboardInterrupt` with the point reached. Only where the
-    default handler is installed, in the main thread (signals go there)."""
-    hit = [False]
+def _interrupts(flag: List[bool]) -> Iterator[List[bool]]:
+    """Notes a Ctrl-C during an IPOPT solve, without raising: `_stop_request` asks IPOPT to
+    stop at its next iteration, and casadi returns the point reached normally; the caller
+    then raises `KeyboardInterrupt` with it. (Raising in the handler, casadi's own way,
+    printed casadi WARNING lines and, on Python 3.13, lost the point: the call came back
+    with the exception still set, a SystemError.) Only where the default handler is
+    installed, in the main thread (signals go there); elsewhere a Ctrl-C is not ours.
+    `flag[0]` is cleared on entry and set by a Ctrl-C."""
+    hit = flag
+    hit[0] = False
     if (
         threading.current_thread() is not threading.main_thread()
         or signal.getsignal(signal.SIGINT) is not signal.default_int_handler
@@ -243,13 +253,46 @@ def _interrupts() -> Iterator[List[bool]]:
 
     def handler(signum, frame):
         hit[0] = True
-        raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGINT, handler)
     try:
         yield hit
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+def _stop_request(n_x: int, n_g: int, n_p: int, flag: List[bool]):
+    """casadi's iteration callback, called by IPOPT after every iteration: nonzero (a Ctrl-C
+    noted in `flag`) makes IPOPT stop there ("User_Requested_Stop") and return its point.
+    Python runs pending signal handlers before this callback's code, so a Ctrl-C during an
+    iteration is seen at its end."""
+    ca = _casadi()
+
+    class StopRequest(ca.Callback):
+        def __init__(self) -> None:
+            ca.Callback.__init__(self)
+            self.construct("stop_request", {})
+
+        def get_n_in(self):
+            return ca.nlpsol_n_out()
+
+        def get_n_out(self):
+            return 1
+
+        def get_name_in(self, i):
+            return ca.nlpsol_out(i)
+
+        def get_name_out(self, i):
+            return "stop"
+
+        def get_sparsity_in(self, i):
+            sizes = {"x": n_x, "lam_x": n_x, "g": n_g, "lam_g": n_g, "f": 1, "lam_p": n_p}
+            return ca.Sparsity.dense(sizes[ca.nlpsol_out(i)], 1)
+
+        def eval(self, arg):
+            return [1 if flag[0] else 0]
+
+    return StopRequest()
 
 
 class IpoptSolver:
@@ -260,6 +303,9 @@ class IpoptSolver:
         self.problem = problem
         self.model = _Model(problem)
         self._objective_unit = ca.MX.sym("unit")
+        # Set by `_interrupts` during a solve; the callback must live as long as the solver.
+        self._interrupted = [False]
+        self._stop_request = _stop_request(self.model.x.numel(), self.model.g.numel(), 1, self._interrupted)
         tol, complementarity = (FREE_KNOT_TOL, FREE_KNOT_TOL) if problem.n_free else (TOL, COMPLEMENTARITY_TOL)
         self.solver = ca.nlpsol(
             "hstraj",
@@ -279,6 +325,8 @@ class IpoptSolver:
                 # Built as MX (cheap to build and differentiate), evaluated as SX (fast per
                 # iteration), unless FEASIBLE_START_OPTIONS say otherwise.
                 "expand": True,
+                "iteration_callback": self._stop_request,
+                "iteration_callback_step": STOP_CHECK_EVERY_FREE if problem.n_free else 1,
                 **({} if problem.n_free else FEASIBLE_START_OPTIONS),
             },
         )
@@ -293,16 +341,9 @@ class IpoptSolver:
         start = model.start(z0)
         start[:nh] = np.maximum(start[:nh], lbx[:nh])
         unit = float(problem._core.objective(z0))
-        with _interrupts() as interrupted:
-            try:
-                solution = self.solver(x0=start, p=unit, lbx=lbx, ubx=ubx, lbg=model.lbg, ubg=model.ubg)
-            except SystemError:
-                # On Python 3.13 (casadi 3.8) the interrupted call returns with the
-                # KeyboardInterrupt still set, which Python turns into a SystemError: the
-                # point IPOPT reached is lost, and the (feasible) start is what is left.
-                if not interrupted[0]:
-                    raise
-                solution = {"x": start}
+        # The handler sets the flag the iteration callback reads.
+        with _interrupts(self._interrupted) as interrupted:
+            solution = self.solver(x0=start, p=unit, lbx=lbx, ubx=ubx, lbg=model.lbg, ubg=model.ubg)
         stats = self.solver.stats()
         x = np.array(solution["x"]).ravel()
         z = x[: nh + problem.n_free * problem.n_joints].copy()
