@@ -266,7 +266,7 @@ def _stop_request(n_x: int, n_g: int, n_p: int, flag: List[bool]):
     noted in `flag`) makes IPOPT stop there ("User_Requested_Stop") and return its point.
     Python runs pending signal handlers before this callback's code, so a Ctrl-C during an
     iteration is seen at its end."""
-    ca = _casadi()
+    import casadi as ca  # a dependency: imported here, as everywhere in this module, on first use
 
     class StopRequest(ca.Callback):
         def __init__(self) -> None:
