@@ -2,7 +2,8 @@
 LocalCluster), and its argument checks."""
 
 import pickle
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 import pytest
@@ -108,3 +109,30 @@ def test_harmony_search_on_the_default_threads_is_bit_identical(batch, capsys):
     outcomes = hstraj.solve_many(batch, method="hs", iterations=3000, seed=4, progress=True)
     assert totals(outcomes) == [hstraj.solve(p, method="hs", iterations=3000, seed=4).total_time for p in batch]
     assert "6/6" in capsys.readouterr().err  # the bar over the problems
+
+
+class LosesOneTask(ThreadPoolExecutor):
+    """An executor whose second task fails as a whole, as when a worker process dies."""
+
+    def __init__(self):
+        super().__init__(2)
+        self.submitted = 0
+
+    def submit(self, fn, *args, **kwargs):
+        self.submitted += 1
+        if self.submitted == 2:
+            lost = Future()
+            lost.set_exception(BrokenProcessPool("a worker died"))
+            return lost
+        return super().submit(fn, *args, **kwargs)
+
+
+def test_a_lost_task_costs_only_its_own_problems(batch, expected):
+    with LosesOneTask() as pool:
+        outcomes = hstraj.solve_many(batch, executor=pool, method="sqp", batch_size=2)
+    assert [type(o).__name__ for o in outcomes] == ["Result", "Result", "BrokenProcessPool", "BrokenProcessPool"] + [
+        "Result"
+    ] * 2
+    assert totals([outcomes[i] for i in (0, 1, 4, 5)]) == [expected[i] for i in (0, 1, 4, 5)]
+    with LosesOneTask() as pool, pytest.raises(BrokenProcessPool):
+        hstraj.solve_many(batch, executor=pool, method="sqp", batch_size=2, raise_errors=True)

@@ -117,7 +117,9 @@ def solve_many(
         ``if __name__ == "__main__":`` guard.
     raise_errors : by default a problem whose solve raises gets that error (an
         `HstrajError`, say) in its place in the list, and the others are solved all the same;
-        True raises the first such error, in the problems' order, instead.
+        a task that fails as a whole (a worker process that died, a cluster that lost it)
+        gives its error to each problem of its batch. True raises the first such error, in
+        the problems' order, instead.
     batch_size : problems per task (default: the problems spread over 8 tasks per worker):
         larger batches cost less per problem, smaller ones balance the load better.
     progress : a tqdm bar over the problems.
@@ -158,8 +160,13 @@ def solve_many(
             for future, batch in zip(futures, batches):
                 future.add_done_callback(_advance(bar, len(batch)))
         outcomes: List[Outcome] = []
-        for future in futures:
-            for outcome in future.result():
+        for future, batch in zip(futures, batches):
+            try:
+                batch_outcomes = future.result()
+            except Exception as err:  # noqa: BLE001 - the task itself failed (a worker died, ...)
+                # Its problems get that error; the other batches' results are kept.
+                batch_outcomes = [err] * len(batch)
+            for outcome in batch_outcomes:
                 if raise_errors and isinstance(outcome, Exception):
                     raise outcome
                 outcomes.append(outcome)
