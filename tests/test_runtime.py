@@ -201,3 +201,13 @@ def test_ctrl_c_in_the_free_knot_continuation_gives_a_motion_of_the_callers_prob
     # than the paper's spline (the continuation starts from its optimum).
     assert out.split() == ["interrupted", "interrupted", "True", "True", "True"], (out, err[-500:])
     assert "WARNING" not in err
+
+
+def test_ctrl_c_in_the_hybrids_search_with_free_knots_gives_a_motion_of_the_callers_problem():
+    code = FREE_KNOT_SOLVE.replace('method="ipopt"', 'method="hybrid", iterations=10**11')
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(0.5)  # inside the Harmony Search of the spline without free knots
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=60)
+    assert out.split() == ["interrupted", "interrupted", "True", "True", "True"], (out, err[-500:])

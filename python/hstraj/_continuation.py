@@ -129,6 +129,30 @@ def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List
     return results
 
 
+def interrupted_as(
+    problem: Problem, point: Result, method: str, nit: int, nfev: int, wall_time: float, settings: dict
+) -> KeyboardInterrupt:
+    """The `KeyboardInterrupt` to raise when a free-knot solve is stopped at `point`, a result
+    of the same via-points with fewer free knots (or as many): its `result` is a motion of
+    `problem` itself, `point`'s motion with the missing knots inserted on it (the same motion,
+    so as feasible and as long)."""
+    same = tuple(point.problem.free_knots) == tuple(problem.free_knots)
+    interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best motion so far is in .result")
+    interrupted.result = Result(  # type: ignore[attr-defined]
+        problem,
+        point.x if same else insert_knots(point, problem, longest),
+        method=method,
+        status=Status.INTERRUPTED,
+        message="interrupted (Ctrl-C): the best motion so far, with the free knots it lacked inserted on it",
+        nit=nit,
+        nfev=nfev,
+        seed=point.seed,
+        wall_time=wall_time,
+        settings=settings,
+    )
+    return interrupted
+
+
 def continuation(problem: Problem, base: Result, method: str) -> Result:
     """The free-knot `problem` solved level by level from `base`, a result of the same
     via-points and limits without free knots, with IPOPT at every level; the last level's
@@ -153,25 +177,11 @@ def continuation(problem: Problem, base: Result, method: str) -> Result:
             best = best_of(results)
             record.append(best.total_time)
     except KeyboardInterrupt as err:
-        # The best motion so far (of the level reached, or of the last finished one), with
-        # the knots still missing inserted on it: a result of the caller's problem.
         reached = getattr(err, "result", None)
         point = best_of([best] + ([reached] if reached is not None else []))
-        same = tuple(point.problem.free_knots) == tuple(problem.free_knots)
-        interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best motion so far is in .result")
-        interrupted.result = Result(  # type: ignore[attr-defined]
-            problem,
-            point.x if same else insert_knots(point, problem, longest),
-            method=method,
-            status=Status.INTERRUPTED,
-            message="interrupted (Ctrl-C) in the continuation: the best motion so far, the knots still missing on it",
-            nit=nit,
-            nfev=nfev,
-            seed=base.seed,
-            wall_time=base.wall_time + time.perf_counter() - began,
-            settings={**base.settings, "start": "continuation", "continuation_total_times": record},
-        )
-        raise interrupted from None
+        settings = {**base.settings, "start": "continuation", "continuation_total_times": record}
+        wall_time = base.wall_time + time.perf_counter() - began
+        raise interrupted_as(problem, point, method, nit, nfev, wall_time, settings) from None
     return Result(
         problem,
         best.x,

@@ -7,7 +7,7 @@ from __future__ import annotations
 import time
 from typing import Any, Dict, Optional, Sequence
 
-from ._continuation import continuation
+from ._continuation import continuation, interrupted_as
 from ._core import HarmonyConfig, SearchRun
 from ._errors import invalid, wrong_type
 from ._ipopt import solve_ipopt
@@ -155,7 +155,15 @@ def solve(
         raise wrong_type(f"config must be an hstraj.HarmonyConfig, got {type(config).__name__}", "config")
     if method == "hybrid" and problem.n_free:
         # Harmony Search chooses the start: its polished optimum of the paper's spline.
-        start = _search_and_polish(problem.with_free_knots(0), settings, time_limit, bool(progress))
+        try:
+            start = _search_and_polish(problem.with_free_knots(0), settings, time_limit, bool(progress))
+        except KeyboardInterrupt as err:
+            searched = getattr(err, "result", None)
+            if searched is None:
+                raise
+            raise interrupted_as(
+                problem, searched, "hybrid", searched.nit, searched.nfev, searched.wall_time, searched.settings
+            ) from None
         return continuation(problem, start, "hybrid")
     if method == "hybrid":
         return _search_and_polish(problem, settings, time_limit, bool(progress))
