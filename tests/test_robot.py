@@ -204,3 +204,15 @@ def test_the_readme_robot_example_runs_as_written(tmp_path):
     totals = ast.literal_eval(out.stdout.strip())  # the printed list of total times
     assert len(totals) == 8 and totals == sorted(totals)  # moving the middle point further costs time
     assert (tmp_path / "ur5e_bag" / "metadata.yaml").exists()
+
+
+def test_joint_names_reach_the_exports(tmp_path, files):
+    urdf, yaml = files
+    p = hstraj.Problem.from_robot(TWO_POINTS, ["b", "a"], urdf=urdf, joint_limits=yaml, max_jerk=10.0)
+    r = hstraj.solve(p)
+    r.to_json(tmp_path / "r.json")
+    again = hstraj.Result.from_json(tmp_path / "r.json")
+    assert again.problem == p and again.problem.joint_names == ("b", "a")
+    r.trajectory.to_csv(tmp_path / "r.csv")
+    assert (tmp_path / "r.csv").read_text().splitlines()[0].startswith("time,b_position,b_velocity")
+    assert r.trajectory.to_joint_trajectory()["joint_names"] == ["b", "a"]
