@@ -44,14 +44,24 @@ def test_threads_keep_the_order_and_the_values(batch, expected):
     assert [o.problem for o in outcomes] == batch
 
 
-def test_the_default_process_pool(batch, expected):
+def test_a_small_batch_is_solved_here(batch, expected, monkeypatch):
+    # Six SLSQP solves take milliseconds: starting worker processes would cost more.
+    def no_pool(*args):
+        raise AssertionError("a pool was started")
+
+    monkeypatch.setattr(hstraj._batch, "_local_pool", no_pool)
+    assert totals(hstraj.solve_many(batch, method="sqp")) == expected
+
+
+def test_the_default_process_pool(batch, expected, monkeypatch):
+    monkeypatch.setattr(hstraj._batch, "POOL_START_UP", 0.0)  # as for a batch worth a pool
     outcomes = hstraj.solve_many(batch, method="sqp")
     assert all(isinstance(o, hstraj.Result) for o in outcomes)
     # One BLAS thread per worker against this process's own: SLSQP's rounding may differ.
     np.testing.assert_allclose(totals(outcomes), expected, rtol=1e-12)
 
 
-def test_an_error_stays_in_its_place_or_is_raised(batch):
+def test_an_error_stays_in_its_place_or_is_raised(batch, monkeypatch):
     # x0 has one value per interval: right for the paper-size problems (5 intervals), wrong
     # for one with 2 via-points (3), which fails in its solve, on a worker, alone.
     short = hstraj.Problem([[0.0, 0.0], [10.0, -5.0]], 50.0, 100.0, 500.0)
@@ -65,7 +75,8 @@ def test_an_error_stays_in_its_place_or_is_raised(batch):
         with pytest.raises(hstraj.InvalidArgumentError, match="x0"):
             hstraj.solve_many([batch[0], short, batch[1]], executor=pool, method="sqp", x0=x0, raise_errors=True)
     # The same through the default process pool: the error crosses the process boundary.
-    outcomes = hstraj.solve_many([short, batch[0]], method="sqp", x0=x0, batch_size=1)
+    monkeypatch.setattr(hstraj._batch, "POOL_START_UP", 0.0)
+    outcomes = hstraj.solve_many([batch[0], short, batch[1]], method="sqp", x0=x0, batch_size=1)[1:]
     assert isinstance(outcomes[0], hstraj.InvalidArgumentError) and outcomes[0].quantity == "x0"
     assert isinstance(outcomes[1], hstraj.Result)
 

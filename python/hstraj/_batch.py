@@ -7,8 +7,9 @@ from __future__ import annotations
 import inspect
 import multiprocessing
 import os
+import time
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Union
+from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Union
 
 from ._errors import invalid, wrong_type
 from ._problem import Problem
@@ -22,6 +23,12 @@ Outcome = Union[Result, Exception]
 #: task (pickling, a round trip to the worker: about 1 ms on a Dask cluster) stays small
 #: beside a paper-size solve (about 10 ms).
 BATCHES_PER_WORKER = 8
+
+#: Seconds a process pool of 2 workers takes to start and to solve its first batch beyond
+#: what the batch itself costs (each worker is a new interpreter that imports numpy, SciPy and
+#: casadi): 0.72-1.22 s, median 0.76, with CI running beside it; 0.58 s in a quieter run.
+#: Below this much work `solve_many` solves here instead (BENCHMARKS.md, "Many problems").
+POOL_START_UP = 0.6
 
 
 def _one_thread_per_worker() -> None:
@@ -126,7 +133,9 @@ def solve_many(
     **solve_options : any keyword of `hstraj.solve` (``method=``, ``iterations=``, ...).
 
     Results come back as the problems were solved on the workers: the same values as a
-    `solve` call here, with their own wall times.
+    `solve` call here, with their own wall times. Without an executor, a batch so small that
+    starting worker processes would cost more than it saves (the first problem, timed here,
+    says so) is solved in this process.
     """
     problems = list(problems)
     for i, problem in enumerate(problems):
@@ -141,40 +150,68 @@ def solve_many(
         raise invalid(f"batch_size must be a positive int, got {batch_size!r}", "batch_size", value=batch_size)
     if not problems:
         return []
-    workers = _workers(executor)
-    size = batch_size or max(1, -(-len(problems) // (BATCHES_PER_WORKER * workers)))
-    batches = [problems[i : i + size] for i in range(0, len(problems), size)]
-    own = executor is None
-    pool: Executor = (
-        _local_pool(solve_options.get("method"), min(workers, len(batches))) if executor is None else executor
-    )
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(problems), unit="problem")
-    futures: List[Future] = []
+    chunks = _outcomes_in_order(problems, executor, batch_size, solve_options, bar)
     try:
-        futures = [pool.submit(_solve_batch, batch, solve_options) for batch in batches]
-        if bar is not None:
-            for future, batch in zip(futures, batches):
-                future.add_done_callback(_advance(bar, len(batch)))
         outcomes: List[Outcome] = []
-        for future, batch in zip(futures, batches):
-            try:
-                batch_outcomes = future.result()
-            except Exception as err:  # noqa: BLE001 - the task itself failed (a worker died, ...)
-                # Its problems get that error; the other batches' results are kept.
-                batch_outcomes = [err] * len(batch)
-            for outcome in batch_outcomes:
+        for chunk in chunks:
+            for outcome in chunk:
                 if raise_errors and isinstance(outcome, Exception):
                     raise outcome
                 outcomes.append(outcome)
         return outcomes
     finally:
-        for future in futures:
-            future.cancel()
-        if own:
-            pool.shutdown(wait=True, cancel_futures=True)
+        chunks.close()  # an early exit (an error raised, Ctrl-C) shuts the pool down now
         if bar is not None:
             bar.close()
+
+
+def _outcomes_in_order(
+    problems: List[Problem], executor: Optional[Executor], batch_size: Optional[int], options: Dict[str, Any], bar
+) -> Iterator[List[Outcome]]:
+    """The outcomes, a batch at a time, in the problems' order. Without an executor, for the
+    methods that would start a process pool, the first problem is solved here and timed: when
+    the rest would take less than the pool's start-up, they are solved here too."""
+    workers = _workers(executor)
+    rest = problems
+    if executor is None and options.get("method") != "hs" and workers > 1:
+        began = time.perf_counter()
+        yield _advanced(bar, _solve_batch(problems[:1], options))
+        rest = problems[1:]
+        if (time.perf_counter() - began) * len(rest) <= POOL_START_UP:
+            for problem in rest:
+                yield _advanced(bar, _solve_batch([problem], options))
+            return
+        if not rest:
+            return
+    size = batch_size or max(1, -(-len(rest) // (BATCHES_PER_WORKER * workers)))
+    batches = [rest[i : i + size] for i in range(0, len(rest), size)]
+    pool = _local_pool(options.get("method"), min(workers, len(batches))) if executor is None else executor
+    futures: List[Future] = []
+    try:
+        futures = [pool.submit(_solve_batch, batch, options) for batch in batches]
+        if bar is not None:
+            for future, batch in zip(futures, batches):
+                future.add_done_callback(_advance(bar, len(batch)))
+        for future, batch in zip(futures, batches):
+            try:
+                yield future.result()
+            except Exception as err:  # noqa: BLE001 - the task itself failed (a worker died, ...)
+                # Its problems get that error; the other batches' results are kept.
+                yield [err] * len(batch)
+    finally:
+        for future in futures:
+            future.cancel()
+        if executor is None:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _advanced(bar, outcomes: List[Outcome]) -> List[Outcome]:
+    """`outcomes`, after moving the progress bar (if any) by their number."""
+    if bar is not None:
+        bar.update(len(outcomes))
+    return outcomes
