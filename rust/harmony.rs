@@ -272,8 +272,22 @@ pub fn harmony_search<F: Fitness>(
     config: &HarmonyConfig,
     control: &Control,
 ) -> Result<SearchRun<F::Score>> {
+    harmony_search_from(fitness, config, control, &[])
+}
+
+/// `harmony_search` with known points in its memory: the memory is drawn at random as
+/// always (so the run draws the same numbers as without them), then its first members are
+/// replaced by `starts` (each `dimension()` long, clamped to the bounds; at most `hms` of
+/// them). With no starts it is `harmony_search`, bit for bit.
+pub fn harmony_search_from<F: Fitness>(
+    fitness: &mut F,
+    config: &HarmonyConfig,
+    control: &Control,
+    starts: &[Vec<f64>],
+) -> Result<SearchRun<F::Score>> {
     config.validate()?;
     let dim = fitness.dimension();
+    check_starts(starts, dim, config.hms)?;
     let hms = config.hms;
     let (lower, upper) = (config.lower, config.upper);
     let span = upper - lower;
@@ -284,6 +298,12 @@ pub fn harmony_search<F: Fitness>(
     for (member, rank) in memory.chunks_exact_mut(dim).zip(ranks.iter_mut()) {
         for x in member.iter_mut() {
             *x = lower + span * rng.random::<f64>();
+        }
+        *rank = fitness.rank(member);
+    }
+    for ((member, rank), start) in memory.chunks_exact_mut(dim).zip(ranks.iter_mut()).zip(starts) {
+        for (x, &v) in member.iter_mut().zip(start) {
+            *x = v.clamp(lower, upper);
         }
         *rank = fitness.rank(member);
     }
@@ -385,15 +405,64 @@ where
     F::Score: Send,
     M: Fn() -> F + Sync,
 {
+    harmony_search_runs_from(make_fitness, config, runs, control, &[])
+}
+
+/// `harmony_search_runs` with every run's memory holding `starts` (see
+/// `harmony_search_from`).
+pub fn harmony_search_runs_from<F, M>(
+    make_fitness: M,
+    config: &HarmonyConfig,
+    runs: usize,
+    control: &Control,
+    starts: &[Vec<f64>],
+) -> Result<Vec<SearchRun<F::Score>>>
+where
+    F: Fitness,
+    F::Score: Send,
+    M: Fn() -> F + Sync,
+{
     check_runs(runs)?;
     config.validate()?;
     (0..runs as u64)
         .into_par_iter()
         .map(|r| {
             let config = HarmonyConfig { seed: config.seed.wrapping_add(r), ..config.clone() };
-            harmony_search(&mut make_fitness(), &config, control)
+            harmony_search_from(&mut make_fitness(), &config, control, starts)
         })
         .collect()
+}
+
+/// Starts for the memory: each as long as the search's variables, finite, at most `hms`.
+fn check_starts(starts: &[Vec<f64>], dimension: usize, hms: usize) -> Result<()> {
+    if starts.len() > hms {
+        return Err(HstrajError::OutOfRange {
+            quantity: "starts",
+            index: Index::None,
+            range: "at most hms of them",
+            value: starts.len() as f64,
+        });
+    }
+    for (k, start) in starts.iter().enumerate() {
+        if start.len() != dimension {
+            return Err(HstrajError::WrongLength {
+                quantity: "starts",
+                expected: dimension,
+                hint: " (one value per variable of the search)",
+                got: start.len(),
+            });
+        }
+        for (i, &v) in start.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(HstrajError::NotFinite {
+                    quantity: "starts",
+                    index: Index::Entry(k * dimension + i),
+                    value: v,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Most independent runs one call takes.

@@ -107,6 +107,19 @@ impl PositionMap {
         PositionMap { lower, span: upper - lower, windows, free: vec![0.0; problem.n_free() * problem.n_joints()] }
     }
 
+    /// The variables of free positions `q` (the inverse of `map`), clamped to the windows.
+    pub fn unmap(&self, q: &[f64]) -> Vec<f64> {
+        let nj = self.windows.len();
+        q.iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let (low, high) = self.windows[i % nj];
+                let fraction = if high > low { ((v - low) / (high - low)).clamp(0.0, 1.0) } else { 0.5 };
+                self.lower + self.span * fraction
+            })
+            .collect()
+    }
+
     /// The free positions of variables `x` (the part after the intervals).
     #[inline]
     pub fn map(&mut self, x: &[f64]) -> &[f64] {
@@ -282,14 +295,54 @@ pub fn harmony_search_runs(
     runs: usize,
     control: &Control,
 ) -> Result<Vec<SearchResult>> {
+    harmony_search_runs_from(problem, config, constraints, runs, control, &[])
+}
+
+/// `harmony_search_runs` with known motions in every run's memory: `starts` are decision
+/// vectors (the intervals, then the free positions, `problem.n_variables()` long), mapped to
+/// the search's variables (a shape scaled so that its longest interval is the upper bound,
+/// positions into their windows; both clamped to the bounds). With none, the same bits as
+/// `harmony_search_runs`.
+pub fn harmony_search_runs_from(
+    problem: &Problem,
+    config: &HarmonyConfig,
+    constraints: Constraints,
+    runs: usize,
+    control: &Control,
+    starts: &[Vec<f64>],
+) -> Result<Vec<SearchResult>> {
     let bounds = (config.lower, config.upper);
+    let starts =
+        starts.iter().map(|z| search_variables(problem, bounds, constraints, z)).collect::<Result<Vec<_>>>()?;
     let runs = match constraints {
         Constraints::TimeScaling => {
-            harmony::harmony_search_runs(|| TimeScaling::new(problem, bounds), config, runs, control)?
+            harmony::harmony_search_runs_from(|| TimeScaling::new(problem, bounds), config, runs, control, &starts)?
         }
         Constraints::Penalty { weight } => {
-            harmony::harmony_search_runs(|| Penalty::new(problem, bounds, weight), config, runs, control)?
+            harmony::harmony_search_runs_from(|| Penalty::new(problem, bounds, weight), config, runs, control, &starts)?
         }
     };
     runs.into_iter().map(|run| SearchResult::from_run(problem, config, run)).collect()
+}
+
+/// The search's variables of the decision vector `z` (see `harmony_search_runs_from`).
+fn search_variables(problem: &Problem, bounds: (f64, f64), constraints: Constraints, z: &[f64]) -> Result<Vec<f64>> {
+    if z.len() != problem.n_variables() {
+        return Err(HstrajError::WrongLength {
+            quantity: "starts",
+            expected: problem.n_variables(),
+            hint: " (the intervals, then the free positions)",
+            got: z.len(),
+        });
+    }
+    let (h, free) = z.split_at(problem.n_intervals());
+    problem.check_intervals_named("starts", h)?;
+    problem.check_free_positions(free)?;
+    let factor = match constraints {
+        Constraints::TimeScaling => bounds.1 / h.iter().fold(0.0, |m: f64, &v| m.max(v)),
+        Constraints::Penalty { .. } => 1.0,
+    };
+    let mut x: Vec<f64> = h.iter().map(|&v| (v * factor).clamp(bounds.0, bounds.1)).collect();
+    x.extend(PositionMap::new(problem, bounds).unmap(free));
+    Ok(x)
 }

@@ -2,7 +2,8 @@
 //! `Fitness` and knows nothing of splines.
 
 use hstraj::harmony::{
-    harmony_search, harmony_search_runs, Control, Fitness, HarmonyConfig, Rank, Termination, Variant,
+    harmony_search, harmony_search_from, harmony_search_runs, Control, Fitness, HarmonyConfig, Rank, Termination,
+    Variant,
 };
 
 /// `f(x) = sum_i (x_i - c_i)^2` on `[0.01, 1]^d`, minimum 0 at `c`.
@@ -108,4 +109,29 @@ fn parallel_runs_equal_runs_alone_and_count_their_evaluations() {
         assert!(run.evaluations >= 5_011 && run.evaluations <= 10_011, "{}", run.evaluations);
     }
     assert!(harmony_search_runs(|| sphere(3), &config, 0, &Control::default()).is_err());
+}
+
+#[test]
+fn starts_in_the_memory_are_kept_until_something_better_comes() {
+    let config = HarmonyConfig { iterations: 300, seed: 5, ..HarmonyConfig::default() };
+    // No starts: the same run, bit for bit.
+    let plain = harmony_search(&mut sphere(4), &config, &Control::default()).unwrap();
+    let none = harmony_search_from(&mut sphere(4), &config, &Control::default(), &[]).unwrap();
+    assert_eq!(plain, none);
+    // The minimum as a start: 300 iterations cannot lose it, and nothing beats it.
+    let centre = sphere(4).centre;
+    let run = harmony_search_from(&mut sphere(4), &config, &Control::default(), std::slice::from_ref(&centre)).unwrap();
+    assert_eq!(run.score, 0.0);
+    assert_eq!(run.best, centre);
+    assert!(plain.score > 1e-4, "300 iterations alone get only near: {}", plain.score);
+    // A start near the minimum, off the bounds in one coordinate: clamped, then improved on.
+    let mut near = centre.clone();
+    near[0] = -5.0;
+    let clamped = harmony_search_from(&mut sphere(4), &config, &Control::default(), &[near]).unwrap();
+    assert!(clamped.score <= (0.01 - centre[0]).powi(2), "{}", clamped.score);
+    // Wrong lengths, too many starts, non-finite values.
+    let control = Control::default();
+    assert!(harmony_search_from(&mut sphere(4), &config, &control, &[vec![0.5; 3]]).is_err());
+    assert!(harmony_search_from(&mut sphere(4), &config, &control, &vec![centre.clone(); 11]).is_err());
+    assert!(harmony_search_from(&mut sphere(4), &config, &control, &[vec![f64::NAN; 4]]).is_err());
 }

@@ -4,8 +4,8 @@ mod common;
 
 use hstraj::paper::{paper_problem, PAPER_HS_200K};
 use hstraj::{
-    harmony_search, harmony_search_runs, Constraints, Control, ErrorKind, Evaluator, HarmonyConfig, HstrajError, Index,
-    Problem, Termination, Variant,
+    harmony_search, harmony_search_runs, harmony_search_runs_from, Constraints, Control, ErrorKind, Evaluator,
+    HarmonyConfig, HstrajError, Index, Problem, Termination, Variant,
 };
 
 #[test]
@@ -153,4 +153,34 @@ fn bad_problems_are_errors_naming_the_culprit() {
     let p = Problem::new(&ok, 2, &v, &v, &v).unwrap();
     assert!(p.check_intervals(&[1.0, 0.0, 1.0]).unwrap_err().to_string().contains("intervals[1] must be positive"));
     assert!(p.check_intervals(&[1.0, 1.0]).unwrap_err().to_string().contains("length 3"));
+}
+
+#[test]
+fn a_start_in_the_memory_is_never_lost() {
+    let problem = paper_problem();
+    let long = HarmonyConfig { iterations: 200_000, seed: 0, ..HarmonyConfig::default() };
+    let good = harmony_search(&problem, &long, Constraints::TimeScaling, &Control::default()).unwrap();
+    let start: Vec<f64> = good.intervals.clone();
+    let short = HarmonyConfig { iterations: 500, seed: 9, ..HarmonyConfig::default() };
+    let control = Control::default();
+    for constraints in [Constraints::TimeScaling, Constraints::Penalty { weight: 1000.0 }] {
+        // The penalty's variables are seconds: its bounds must hold the start's intervals.
+        let (lower, upper) = constraints.default_bounds();
+        let short = HarmonyConfig { lower, upper, ..short.clone() };
+        let plain = harmony_search_runs(&problem, &short, constraints, 2, &control).unwrap();
+        assert_eq!(plain, harmony_search_runs_from(&problem, &short, constraints, 2, &control, &[]).unwrap());
+        let started =
+            harmony_search_runs_from(&problem, &short, constraints, 2, &control, std::slice::from_ref(&start)).unwrap();
+        for (run, alone) in started.iter().zip(&plain) {
+            // 500 iterations alone end far above the 200k optimum; from it they stay there
+            // (the start is feasible, so its penalised objective is its objective).
+            assert!(alone.score.objective > good.score.objective * 1.001, "{constraints:?}: {:?}", alone.score);
+            assert!(run.score.objective <= good.score.objective * (1.0 + 1e-12), "{constraints:?}: {:?}", run.score);
+        }
+    }
+    for bad in [vec![1.0; 4], vec![1.0, 1.0, -1.0, 1.0, 1.0]] {
+        let err =
+            harmony_search_runs_from(&problem, &short, Constraints::TimeScaling, 1, &control, &[bad]).unwrap_err();
+        assert_eq!(err.quantity(), Some("starts"), "{err}");
+    }
 }

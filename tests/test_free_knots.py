@@ -171,3 +171,22 @@ def test_compare_handles_free_knots():
     assert c.paper is None  # the paper's figures are for its own spline
     assert c.best_total_time == pytest.approx(REFERENCE[1], rel=1e-6)
     assert c["hybrid (HS 200,000, then continuation)"].feasible
+
+
+@pytest.mark.parametrize("free_knots", [2, 4])
+def test_harmony_search_with_free_knots_starts_from_the_papers_spline(free_knots):
+    # The search over free positions starts from the motion of a search of the paper's
+    # spline (a tenth of the iterations, same seed), so it is never slower than that; from a
+    # random memory it ended at 12.2 s and 20.7 s here, against 8.53 s without free knots.
+    paper = hstraj.paper_problem()
+    p = paper.with_free_knots(free_knots)
+    r = hstraj.solve(p, method="hs", iterations=20_000, seed=1)
+    pre = hstraj.solve(paper, method="hs", iterations=2_000, seed=1)
+    assert r.feasible and r.problem == p and r.free_positions.shape == (3 * free_knots, 6)
+    assert r.total_time <= pre.total_time * (1 + 1e-9)
+    assert r.total_time < 8.6
+    assert r.nit == 22_000 and "spline without free knots" in r.settings["start"]
+    assert_feasible_densely(r)
+    # Ctrl-C and time limits reach both searches: a time limit ends with a motion of p.
+    limited = hstraj.solve(p, method="hs", iterations=10**11, time_limit=0.2)
+    assert limited.status == "time_limit" and limited.problem == p and limited.feasible

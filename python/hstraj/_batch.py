@@ -9,7 +9,7 @@ import multiprocessing
 import os
 import time
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
-from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Union
+from typing import Any, Dict, Generator, Iterable, List, Optional, Sequence, Union
 
 from ._errors import invalid, wrong_type
 from ._problem import Problem
@@ -172,7 +172,7 @@ def solve_many(
 
 def _outcomes_in_order(
     problems: List[Problem], executor: Optional[Executor], batch_size: Optional[int], options: Dict[str, Any], bar
-) -> Iterator[List[Outcome]]:
+) -> Generator[List[Outcome], None, None]:
     """The outcomes, a batch at a time, in the problems' order. Without an executor, for the
     methods that would start a process pool, the first problem is solved here and timed: when
     the rest would take less than the pool's start-up, they are solved here too."""

@@ -266,4 +266,5 @@ class CoreProblem:
         *,
         time_limit: Optional[float] = None,
         progress: Optional[Callable[[int], object]] = None,
+        starts: Optional[npt.NDArray[np.float64]] = None,
     ) -> list[SearchRun]: ...

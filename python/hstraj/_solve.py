@@ -4,10 +4,13 @@ solver. Dispatches to the back ends (`_sqp`, `_ipopt`, `_continuation`); `Result
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Any, Dict, Optional, Sequence
 
-from ._continuation import continuation, interrupted_as
+import numpy as np
+
+from ._continuation import continuation, insert_knots, interrupted_as, longest
 from ._core import HarmonyConfig, SearchRun
 from ._errors import invalid, wrong_type
 from ._ipopt import solve_ipopt
@@ -158,16 +161,66 @@ def solve(
         try:
             start = _search_and_polish(problem.with_free_knots(0), settings, time_limit, bool(progress))
         except KeyboardInterrupt as err:
-            searched = getattr(err, "result", None)
-            if searched is None:
-                raise
-            raise interrupted_as(
-                problem, searched, "hybrid", searched.nit, searched.nfev, searched.wall_time, searched.settings
-            ) from None
+            raise _with_free_knots(err, problem, "hybrid") from None
         return continuation(problem, start, "hybrid")
     if method == "hybrid":
         return _search_and_polish(problem, settings, time_limit, bool(progress))
+    if problem.n_free:
+        return _search_from_the_paper_spline(problem, settings, time_limit, bool(progress))
     return harmony_search(problem, settings, time_limit=time_limit, progress=bool(progress))
+
+
+def _with_free_knots(err: KeyboardInterrupt, problem: Problem, method: str) -> KeyboardInterrupt:
+    """A Ctrl-C during a search of the spline without free knots, as one of `problem`: its
+    point with the free knots inserted on it (`err` itself when it carries no point)."""
+    reached = getattr(err, "result", None)
+    if reached is None:
+        return err
+    return interrupted_as(problem, reached, method, reached.nit, reached.nfev, reached.wall_time, reached.settings)
+
+
+#: With free knots, Harmony Search first searches the spline without them for this share of
+#: its iterations (and of its time limit).
+FREE_KNOT_PRE_SEARCH = 0.1
+
+
+def _search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Result:
+    """Harmony Search with free knots, its memory filled with a motion of the paper's spline.
+
+    From a random memory the search over shapes and free positions ended far above the
+    spline without free knots (20.66 s against 8.53 s on the paper's problem with 4 free
+    knots per interval): most random positions make slow motions. So a search of the spline
+    without free knots comes first (`FREE_KNOT_PRE_SEARCH` of the iterations); its motion,
+    with the free knots inserted on it (the same motion, see `_continuation.insert_knots`),
+    fills the memory, and the pitch adjustments move the knots from there (e = 1, 2, 4 on
+    the paper's problem: 8.126, 8.310, 8.526 s; BENCHMARKS.md). The result is never slower
+    than the pre-search's motion."""
+    began = time.perf_counter()
+    base_problem = problem.with_free_knots(0)
+    iterations = max(1, int(settings.iterations * FREE_KNOT_PRE_SEARCH))
+    try:
+        base = harmony_search(
+            base_problem,
+            settings.replace(iterations=iterations),
+            time_limit=None if time_limit is None else time_limit * FREE_KNOT_PRE_SEARCH,
+        )
+    except KeyboardInterrupt as err:
+        raise _with_free_knots(err, problem, "hs") from None
+    start = insert_knots(base, problem, longest)
+    remaining = None if time_limit is None else max(time_limit - (time.perf_counter() - began), 1e-3)
+    result = harmony_search(
+        problem, settings, time_limit=remaining, progress=progress, starts=np.tile(start, (settings.hms, 1))
+    )
+    return dataclasses.replace(
+        result,
+        nit=base.nit + result.nit,
+        nfev=base.nfev + result.nfev,
+        wall_time=time.perf_counter() - began,
+        settings={
+            **result.settings,
+            "start": f"Harmony Search of the spline without free knots, {base.nit} iterations",
+        },
+    )
 
 
 def _within_position_limits(problem: Problem, result: Result) -> Result:
@@ -292,8 +345,11 @@ def _run_result(problem: Problem, run: SearchRun, settings: dict, wall_time: flo
     )
 
 
-def harmony_search(problem: Problem, config: HarmonyConfig, *, time_limit=None, progress: bool = False) -> Result:
-    """Harmony Search runs of `config` on `problem`, the best of them as a `Result`."""
+def harmony_search(
+    problem: Problem, config: HarmonyConfig, *, time_limit=None, progress: bool = False, starts=None
+) -> Result:
+    """Harmony Search runs of `config` on `problem`, the best of them as a `Result`; `starts`
+    (decision vectors, one per row) are put in every run's memory."""
     bar = None
     callback = None
     if progress:
@@ -306,7 +362,7 @@ def harmony_search(problem: Problem, config: HarmonyConfig, *, time_limit=None, 
 
     start = time.perf_counter()
     try:
-        raw_runs = problem._core.harmony_search(config, time_limit=time_limit, progress=callback)
+        raw_runs = problem._core.harmony_search(config, time_limit=time_limit, progress=callback, starts=starts)
         if bar is not None:
             bar.update(bar.total - bar.n)  # the last poll comes before the end of the run
     finally:

@@ -19,7 +19,7 @@ use crate::evaluate::Evaluator;
 use crate::harmony::Control;
 use crate::nlp::{constraint_count, NlpEvaluator};
 use crate::problem::{KnotKind, Objective, Problem};
-use crate::search::{harmony_search_runs, SearchResult};
+use crate::search::{harmony_search_runs_from, SearchResult};
 use crate::trajectory::Trajectory;
 
 #[pyclass(module = "hstraj._core", name = "CoreProblem", frozen)]
@@ -299,17 +299,33 @@ impl CoreProblem {
     /// `progress`, if given, is called with the total iterations done so far, from this
     /// thread. On Ctrl-C the runs stop and return their best points with status
     /// "interrupted" (the caller raises `KeyboardInterrupt`); any other exception raised by
-    /// a signal handler or by `progress` stops them and propagates.
-    #[pyo3(signature = (config, *, time_limit=None, progress=None))]
+    /// a signal handler or by `progress` stops them and propagates. `starts`, a
+    /// `(k, n_variables)` array of decision vectors (k <= hms), are put in every run's memory.
+    #[pyo3(signature = (config, *, time_limit=None, progress=None, starts=None))]
     fn harmony_search(
         &self,
         py: Python<'_>,
         config: &PyHarmonyConfig,
         time_limit: Option<f64>,
         progress: Option<Bound<'_, PyAny>>,
+        starts: Option<PyReadonlyArray2<'_, f64>>,
     ) -> PyResult<Vec<PySearchRun>> {
         let control = Control::with_time_limit(time_limit).map_err(to_py)?;
         let problem = &self.problem;
+        let starts: Vec<Vec<f64>> = match &starts {
+            None => Vec::new(),
+            Some(array) => {
+                let width = array.shape()[1];
+                let values = array
+                    .as_slice()
+                    .map_err(|_| wrong_type("starts", "starts must be a C-contiguous 2-D float64 array".into()))?;
+                if width == 0 {
+                    Vec::new()
+                } else {
+                    values.chunks(width).map(<[f64]>::to_vec).collect()
+                }
+            }
+        };
         let progress: Option<Py<PyAny>> = progress.map(Bound::unbind);
         let (harmony, constraints, runs) = (&config.core, config.constraints, config.runs);
         // The search runs on a scoped thread without the GIL; this thread waits for it,
@@ -321,7 +337,7 @@ impl CoreProblem {
                 let control = &control;
                 scope.spawn(move || {
                     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        harmony_search_runs(problem, harmony, constraints, runs, control)
+                        harmony_search_runs_from(problem, harmony, constraints, runs, control, &starts)
                     }));
                     let _ = sender.send(result.map_err(|panic| panic_message(panic.as_ref())));
                 });
