@@ -79,7 +79,8 @@ def solve(
         and "hybrid" start from a continuation in the number of free knots (IPOPT at every
         level, see `hstraj._continuation`): "hybrid" from Harmony Search's optimum of the
         spline without free knots, "sqp" and "ipopt" from their own; "sqp" then polishes
-        with SLSQP. "hs" searches the free positions too.
+        with SLSQP. "hs" searches the free positions too, its memory filled with the
+        motion of a search of the spline without free knots (a tenth of the iterations).
     config : a `HarmonyConfig` with the Harmony Search settings; the keywords below
         override its fields. Without it, the defaults of `HarmonyConfig()` apply.
     iterations, seed, hms, hmcr, par, par_final, bw, bw_final, variant, runs, constraints,
