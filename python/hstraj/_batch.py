@@ -19,9 +19,9 @@ from ._solve import METHODS, solve
 Outcome = Union[Result, Exception]
 
 #: Batches per worker when `solve_many` chooses the batch size: enough that a slow batch at
-#: the end does not leave the other workers idle for long, few enough that the cost of a
-#: task (pickling, a round trip to the worker: about 1 ms on a Dask cluster) stays small
-#: beside a paper-size solve (about 10 ms).
+#: the end does not leave the other workers idle for long, few enough that the cost of each
+#: task (pickling, a round trip to the worker) is shared by many problems. Not tuned: 1,000
+#: paper-size problems (about 10 ms each) make batches of 63 on 2 workers.
 BATCHES_PER_WORKER = 8
 
 #: Seconds a process pool of 2 workers takes to start and to solve its first batch beyond
