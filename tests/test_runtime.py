@@ -148,9 +148,9 @@ IPOPT_SOLVE = textwrap.dedent(
         solver.solve(naive_start(problem))
         print("finished", flush=True)
     except KeyboardInterrupt as err:
-        # The point IPOPT reached, not its start: it made iterations, and it is shorter.
-        shorter = err.result.total_time < problem.score(naive_start(problem)[: problem.n_intervals]).total_time
-        print("interrupted", err.result.status, err.result.feasible, err.result.nit > 0 and shorter, flush=True)
+        # The point IPOPT reached, not its start: it made iterations (their first iterates
+        # can be longer than the start, so the total time says nothing yet).
+        print("interrupted", err.result.status, err.result.feasible, err.result.nit > 0, flush=True)
         raise
     """
 )
@@ -161,7 +161,7 @@ def test_ctrl_c_stops_an_ipopt_solve_with_its_point():
         [sys.executable, "-c", IPOPT_SOLVE], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     assert child.stdout.readline().strip() == "started"
-    time.sleep(0.3)
+    time.sleep(0.5)  # about 8 IPOPT iterations here; the whole solve takes about 1.5 s
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=60)
     if out.strip() == "finished":
