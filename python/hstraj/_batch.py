@@ -14,7 +14,7 @@ from typing import Any, Dict, Generator, Iterable, List, Optional, Sequence, Uni
 from ._errors import invalid, wrong_type
 from ._problem import Problem
 from ._result import Result
-from ._solve import METHODS, solve
+from ._solve import check_method, solve
 
 Outcome = Union[Result, Exception]
 
@@ -55,18 +55,18 @@ def _solve_batch(problems: Sequence[Problem], options: Dict[str, Any]) -> List[O
 
 def _check_options(options: Dict[str, Any]) -> None:
     """Options that no problem could take raise here, once, instead of once per problem."""
+    signature = inspect.signature(solve)
     try:
-        inspect.signature(solve).bind(None, **options)
+        signature.bind(None, **options)
     except TypeError:
-        unknown = sorted(set(options) - set(inspect.signature(solve).parameters))
+        unknown = sorted(set(options) - set(signature.parameters))
         raise wrong_type(
             f"solve_many() got an unexpected keyword {unknown[0]!r} (not a solve option)", unknown[0]
         ) from None
     if "problem" in options:
         raise wrong_type("solve_many takes the problems as its first argument, not problem=", "problem")
-    method = options.get("method")
-    if method is not None and method not in METHODS:
-        raise invalid(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}", "method", value=method)
+    if options.get("method") is not None:
+        check_method(options["method"])
     if options.get("progress"):
         raise invalid("progress= is per solve; solve_many(progress=True) shows one bar over the problems", "progress")
 
@@ -74,9 +74,9 @@ def _check_options(options: Dict[str, Any]) -> None:
 def _workers(executor: Optional[Executor]) -> int:
     if executor is None:
         return os.cpu_count() or 1
-    for attribute in ("_max_workers",):  # ProcessPoolExecutor, ThreadPoolExecutor
-        if isinstance(getattr(executor, attribute, None), int):
-            return getattr(executor, attribute)
+    max_workers = getattr(executor, "_max_workers", None)  # ProcessPoolExecutor, ThreadPoolExecutor
+    if isinstance(max_workers, int):
+        return max_workers
     client = getattr(executor, "_client", None)  # dask.distributed's ClientExecutor
     if client is not None:
         try:

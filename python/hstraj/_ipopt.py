@@ -234,7 +234,7 @@ class _Model:
 
 
 @contextlib.contextmanager
-def _interrupts(flag: List[bool]) -> Iterator[List[bool]]:
+def _interrupts(flag: List[bool]) -> Iterator[None]:
     """Notes a Ctrl-C during an IPOPT solve, without raising: `_stop_request` asks IPOPT to
     stop at its next iteration, and casadi returns the point reached normally; the caller
     then raises `KeyboardInterrupt` with it. (Raising in the handler, casadi's own way,
@@ -242,21 +242,20 @@ def _interrupts(flag: List[bool]) -> Iterator[List[bool]]:
     with the exception still set, a SystemError.) Only where the default handler is
     installed, in the main thread (signals go there); elsewhere a Ctrl-C is not ours.
     `flag[0]` is cleared on entry and set by a Ctrl-C."""
-    hit = flag
-    hit[0] = False
+    flag[0] = False
     if (
         threading.current_thread() is not threading.main_thread()
         or signal.getsignal(signal.SIGINT) is not signal.default_int_handler
     ):
-        yield hit
+        yield
         return
 
     def handler(signum, frame):
-        hit[0] = True
+        flag[0] = True
 
     previous = signal.signal(signal.SIGINT, handler)
     try:
-        yield hit
+        yield
     finally:
         signal.signal(signal.SIGINT, previous)
 
@@ -342,7 +341,7 @@ class IpoptSolver:
         start[:nh] = np.maximum(start[:nh], lbx[:nh])
         unit = float(problem._core.objective(z0))
         # The handler sets the flag the iteration callback reads.
-        with _interrupts(self._interrupted) as interrupted:
+        with _interrupts(self._interrupted):
             solution = self.solver(x0=start, p=unit, lbx=lbx, ubx=ubx, lbg=model.lbg, ubg=model.ubg)
         stats = self.solver.stats()
         x = np.array(solution["x"]).ravel()
@@ -354,7 +353,7 @@ class IpoptSolver:
             z = np.asarray(z0, dtype=float).copy()  # IPOPT diverged: nothing better than the start
         else:
             z[:nh] *= score.scale
-        if interrupted[0]:
+        if self._interrupted[0]:
             status, message = Status.INTERRUPTED, "IPOPT: interrupted (Ctrl-C); the point reached"
         elif stats["success"]:
             status, message = Status.CONVERGED, f"IPOPT: {stats['return_status']}"
@@ -372,7 +371,7 @@ class IpoptSolver:
             wall_time=time.perf_counter() - began,
             settings={"x0": np.asarray(z0).tolist()},
         )
-        if interrupted[0]:
+        if self._interrupted[0]:
             error = KeyboardInterrupt("hstraj.solve interrupted; the point IPOPT reached is in .result")
             error.result = result  # type: ignore[attr-defined]
             raise error

@@ -51,6 +51,15 @@ def check_topic(topic) -> str:
     return topic if topic.startswith("/") else "/" + topic
 
 
+def check_new_bag(path) -> Path:
+    """`path` as a bag directory to create: rosbag2 never overwrites a bag, so an existing
+    path is a `FileExistsError` (an OSError, which the CLI reports), raised before any work."""
+    path = Path(path)
+    if path.exists():
+        raise FileExistsError(errno.EEXIST, "a ROS 2 bag is a new directory, and this exists already", str(path))
+    return path
+
+
 def write_rosbag(
     trajectory: "Trajectory",
     path,
@@ -64,10 +73,7 @@ def write_rosbag(
     returns the path. See `Trajectory.to_rosbag`."""
     topic = check_topic(topic)
     message = trajectory.to_joint_trajectory(dt, joint_names, convert_degrees=convert_degrees)
-    path = Path(path)
-    if path.exists():
-        # rosbag2 never overwrites a bag; say so before any work, as an OSError the CLI reports.
-        raise FileExistsError(errno.EEXIST, "a ROS 2 bag is a new directory, and this exists already", str(path))
+    path = check_new_bag(path)
     Writer, store = _rosbags()
     types = store.types
     stamp = time.time_ns()

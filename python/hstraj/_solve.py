@@ -46,6 +46,12 @@ HS_SETTINGS = (
 )
 
 
+def check_method(method) -> None:
+    """`method` is one of `METHODS`, else `InvalidArgumentError` naming it."""
+    if method not in METHODS:
+        raise invalid(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}", "method", value=method)
+
+
 def solve(
     problem: Problem,
     method: Optional[str] = None,
@@ -103,8 +109,7 @@ def solve(
         raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
     if method is None:
         method = "auto"
-    if method not in METHODS:
-        raise invalid(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}", "method", value=method)
+    check_method(method)
     given: Dict[str, Any] = {
         name: value
         for name, value in dict(

@@ -11,7 +11,6 @@ Exit status: 0 on success, 1 when the result is not feasible, 2 on bad input, 13
 from __future__ import annotations
 
 import argparse
-import errno
 import importlib
 import os
 import sys
@@ -22,7 +21,7 @@ from ._errors import HstrajError
 from ._io import load_problem_file
 from ._paper import PAPER_RESULTS, paper_problem
 from ._result import Result
-from ._rosbag import check_topic
+from ._rosbag import check_new_bag, check_topic
 from ._solve import HS_SETTINGS, LOCAL_METHODS, METHODS, solve
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_BAD_INPUT = 0, 1, 2
@@ -138,9 +137,8 @@ def write_outputs(result: Result, args: argparse.Namespace) -> None:
 
 def solve_file(args: argparse.Namespace) -> int:
     if args.rosbag:
-        # Before the solve: rosbag2 never overwrites a bag, and the topic must be valid.
-        if os.path.exists(args.rosbag):
-            raise FileExistsError(errno.EEXIST, "a ROS 2 bag is a new directory, and this exists already", args.rosbag)
+        # Before the solve: the bag must be new and the topic valid.
+        check_new_bag(args.rosbag)
         check_topic(args.topic)
     problem, settings, units = load_problem_file(args.problem)
     if args.free_knots is not None:

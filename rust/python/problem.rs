@@ -315,15 +315,12 @@ impl CoreProblem {
         let starts: Vec<Vec<f64>> = match &starts {
             None => Vec::new(),
             Some(array) => {
-                let width = array.shape()[1];
+                let (rows, width) = (array.shape()[0], array.shape()[1]);
                 let values = array
                     .as_slice()
                     .map_err(|_| wrong_type("starts", "starts must be a C-contiguous 2-D float64 array".into()))?;
-                if width == 0 {
-                    Vec::new()
-                } else {
-                    values.chunks(width).map(<[f64]>::to_vec).collect()
-                }
+                // One row per start, each checked by the core (a row of the wrong width too).
+                (0..rows).map(|r| values[r * width..(r + 1) * width].to_vec()).collect()
             }
         };
         let progress: Option<Py<PyAny>> = progress.map(Bound::unbind);
