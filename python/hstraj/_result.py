@@ -14,7 +14,7 @@ from typing import Any, Iterable, Mapping, Optional, Tuple
 
 import numpy as np
 
-from ._core import Evaluation
+from ._core import FEASIBILITY_TOLERANCE, Evaluation
 from ._errors import invalid
 from ._problem import Problem
 from ._trajectory import Trajectory
@@ -35,6 +35,10 @@ class Status(str, enum.Enum):
     CONVERGED = "converged"
     #: SLSQP stopped without converging (iteration limit, failed line search).
     STOPPED = "stopped"
+    #: A local solver met its tolerance at a point outside a limit (IPOPT holds position
+    #: limits at the knots only): never a success. `Result` sets it in place of
+    #: ``converged`` wherever the point is not feasible.
+    INFEASIBLE = "infeasible"
 
     def __str__(self) -> str:
         return self.value
@@ -71,7 +75,8 @@ class Result:
         ``"hs"``, ``"sqp"`` or ``"hybrid"``.
     status : Status
         Why the solve ended: completed, time_limit, interrupted (Harmony Search), converged,
-        stopped (SLSQP; for ``"hybrid"``, its polish).
+        stopped (SLSQP; for ``"hybrid"``, its polish), infeasible (a local solver met its
+        tolerance at a point outside a limit; never reported as converged).
     message : str
         A description of the cause of the termination.
     nit : int
@@ -123,6 +128,11 @@ class Result:
         put(self, "settings", MappingProxyType(dict(self.settings)))
         if not self.message:
             put(self, "message", _MESSAGES.get(self.status, str(self.status)))
+        if self.status == Status.CONVERGED and not self.feasible:
+            # One owner for the rule "a point outside a limit has not converged", whichever
+            # solver reported it.
+            put(self, "status", Status.INFEASIBLE)
+            put(self, "message", f"{self.message}; but the point violates a limit (maxcv {self.maxcv:.3g})")
 
     # -- derived -----------------------------------------------------------------------
     @property
@@ -315,10 +325,17 @@ class Result:
         )
 
 
+def rank_key(violation: float, objective: float) -> Tuple[float, float]:
+    """The order of candidates, as the core's `Rank` has it (Deb's rules): the smaller
+    violation first, every feasible point (violation within `FEASIBILITY_TOLERANCE`) equal
+    on it, then the smaller objective. So of two motions outside a limit the one nearer to
+    feasible wins, not the shorter."""
+    return (violation if violation > FEASIBILITY_TOLERANCE else 0.0, objective)
+
+
 def best_of(results: Iterable[Result]) -> Result:
-    """The best of `results`: feasibility first, then the objective, as the core ranks
-    candidates; the first of equals wins."""
-    return min(results, key=lambda r: (not r.feasible, r.fun))
+    """The best of `results` by `rank_key`; the first of equals wins."""
+    return min(results, key=lambda r: rank_key(r.maxcv, r.fun))
 
 
 def _rebuild_result(problem: Problem, x: np.ndarray, fields: dict) -> Result:

@@ -107,28 +107,42 @@ def solve(
     """
     if not isinstance(problem, Problem):
         raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
+    # Every path ends in the one position-limit guard (no method holds the limits between
+    # knots on every problem: IPOPT holds them at the knots, SLSQP can stall outside them).
+    return _within_position_limits(
+        problem,
+        _dispatch(
+            problem,
+            method,
+            config=config,
+            given=dict(
+                iterations=iterations,
+                seed=seed,
+                hms=hms,
+                hmcr=hmcr,
+                par=par,
+                par_final=par_final,
+                bw=bw,
+                bw_final=bw_final,
+                variant=variant,
+                runs=runs,
+                constraints=constraints,
+                penalty_weight=penalty_weight,
+                bounds=bounds,
+            ),
+            time_limit=time_limit,
+            progress=progress,
+            x0=x0,
+        ),
+    )
+
+
+def _dispatch(problem: Problem, method, *, config, given: Dict[str, Any], time_limit, progress, x0) -> Result:
+    """The result of the method asked for (or chosen, for "auto"), before the guard."""
     if method is None:
         method = "auto"
     check_method(method)
-    given: Dict[str, Any] = {
-        name: value
-        for name, value in dict(
-            iterations=iterations,
-            seed=seed,
-            hms=hms,
-            hmcr=hmcr,
-            par=par,
-            par_final=par_final,
-            bw=bw,
-            bw_final=bw_final,
-            variant=variant,
-            runs=runs,
-            constraints=constraints,
-            penalty_weight=penalty_weight,
-            bounds=bounds,
-        ).items()
-        if value is not None
-    }
+    given = {name: value for name, value in given.items() if value is not None}
     wants_search = bool(given) or config is not None or time_limit is not None or bool(progress)
     if method == "auto":
         if x0 is not None:
@@ -136,7 +150,7 @@ def solve(
         if problem.n_free or wants_search:
             method = "hybrid"
         elif problem.n_points > SLSQP_UP_TO:
-            return _within_position_limits(problem, solve_ipopt(problem, naive_start(problem)))
+            return solve_ipopt(problem, naive_start(problem))
         elif problem.n_points > AUTO_HS_UP_TO:
             return solve_sqp(problem)
         else:
@@ -230,25 +244,56 @@ def _search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, tim
 
 
 def _within_position_limits(problem: Problem, result: Result) -> Result:
-    """`result`, or, where it violates a position limit, the best of it and SLSQP from it and
-    from the naive start. IPOPT holds position limits at the knots only, and an SLSQP polish
-    can stop early ("Singular matrix E in LSQ subproblem", seen with SciPy 1.13 on the paper's
-    problem with position limits); SLSQP's constraints hold the limits between knots too.
-    Limits of velocity, acceleration and jerk need no such guard: the exact time scaling makes
-    every result feasible for them."""
+    """`result`, or, where it violates a position limit, the best (by `rank_key`: the least
+    violating first) of it and of fallbacks tried in turn until one is feasible: SLSQP from
+    it, SLSQP from the naive start, and Harmony Search (which ranks by violation first) then
+    SLSQP. IPOPT holds position limits at the knots only, and SLSQP can stall outside them
+    ("Singular matrix E in LSQ subproblem" or "Inequality constraints incompatible", seen on
+    a 7-joint Franka Panda problem where Harmony Search then SLSQP finds a feasible 9.374 s
+    motion). With free knots the search is of the spline without them, its motion with the
+    free knots inserted on it (the same motion). Limits of velocity, acceleration and jerk
+    need no guard: the exact time scaling makes every result feasible for them."""
     if result.feasible or problem.min_position is None:
         return result
-    from_result = solve_sqp(problem, result.x)
-    candidates = [result, from_result] if from_result.feasible else [result, from_result, solve_sqp(problem)]
+
+    def searched() -> Result:
+        base = problem.with_free_knots(0)
+        found = _search_and_polish(base, HarmonyConfig(), None, False)
+        if not problem.n_free:
+            return found
+        inserted = insert_knots(found, problem, longest)
+        return Result(
+            problem,
+            inserted,
+            method="hybrid",
+            status=found.status,
+            message=found.message,
+            nit=found.nit,
+            nfev=found.nfev,
+            wall_time=found.wall_time,
+        )
+
+    fallbacks = (
+        ("SLSQP from the result", lambda: solve_sqp(problem, result.x)),
+        ("SLSQP from the naive start", lambda: solve_sqp(problem)),
+        ("Harmony Search then SLSQP", searched),
+    )
+    candidates, names = [result], []
+    for name, fallback in fallbacks:
+        candidates.append(fallback())
+        names.append(name)
+        if candidates[-1].feasible:
+            break
     best = best_of(candidates)
     if best is result:
         return result
+    chosen = names[candidates.index(best) - 1]
     return Result(
         problem,
         best.x,
         method=result.method,
         status=best.status,
-        message=f"{best.message} (SLSQP, after {result.method} violated a position limit)",
+        message=f"{best.message} ({chosen}, after {result.method} violated a position limit)",
         nit=sum(r.nit for r in candidates),
         nfev=sum(r.nfev for r in candidates),
         history=result.history,
@@ -256,7 +301,7 @@ def _within_position_limits(problem: Problem, result: Result) -> Result:
         seed=result.seed,
         wall_time=sum(r.wall_time for r in candidates),
         runs=result.runs,
-        settings={**result.settings, "position_limit_fallback": "SLSQP"},
+        settings={**result.settings, "position_limit_fallback": chosen},
     )
 
 
@@ -266,7 +311,7 @@ def _search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, pr
     result = harmony_search(problem, settings, time_limit=time_limit, progress=progress)
     polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else solve_ipopt
     polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
-    keep = _within_position_limits(problem, best_of((polished, result)))
+    keep = best_of((polished, result))
     return Result(
         problem,
         keep.x,
@@ -313,9 +358,9 @@ def _local(problem: Problem, method: str, x0) -> Result:
     """SLSQP or IPOPT from `x0`, or from the default start."""
     local = solve_sqp if method == "sqp" else solve_ipopt
     if x0 is not None:
-        return _within_position_limits(problem, local(problem, x0))
+        return local(problem, x0)
     if not problem.n_free:
-        return _within_position_limits(problem, local(problem, naive_start(problem)))
+        return local(problem, naive_start(problem))
     base = problem.with_free_knots(0)
     start = continuation(problem, local(base, naive_start(base)), method)
     if method == "ipopt":

@@ -104,8 +104,11 @@ def solve_sqp(
         return z
 
     def rank(z):
-        # Feasibility first (position limits; the kinematic ones hold after `finish`), then
-        # the objective, as the search ranks candidates.
+        # Feasible first (position limits; the kinematic ones hold after `finish`), then the
+        # objective. Between two infeasible points of its own passes SLSQP keeps the shorter,
+        # not the less violating (`rank_key`, the rule everywhere else): this point is where
+        # the next pass restarts, and restarts from the least violating went to long detours
+        # (a 31-joint Romeo problem of benches/robots.py: 1064 s instead of 23.1 s).
         free = z[n:].reshape(free_shape) if problem.n_free else None
         return (core.score(z[:n], free).violation > FEASIBILITY_TOLERANCE, core.objective(z))
 
