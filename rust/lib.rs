@@ -18,12 +18,14 @@
 pub mod error;
 pub mod evaluate;
 pub mod harmony;
+pub mod hyper;
 pub mod nlp;
 pub mod paper;
 pub mod peaks;
 pub mod problem;
 pub mod real;
 pub mod search;
+pub mod simultaneous;
 pub mod spline;
 pub mod trajectory;
 

@@ -1,0 +1,178 @@
+//! Second-order forward-mode differentiation over a few variables: `Hyper<D>` carries a value,
+//! its gradient and its Hessian with respect to `D` local variables, exactly (the chain rule,
+//! operation by operation). The simultaneous formulation (`simultaneous`) is a sum of small
+//! elements, each a polynomial or rational function of at most eight variables, so its exact
+//! sparse Jacobian and Hessian of the Lagrangian are assembled from one `Hyper` pass per
+//! element, with no hand-derived second derivatives to get wrong.
+
+use crate::real::Real;
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
+
+#[derive(Debug, Clone, Copy)]
+pub struct Hyper<const D: usize> {
+    pub value: f64,
+    pub gradient: [f64; D],
+    /// Symmetric, stored in full.
+    pub hessian: [[f64; D]; D],
+}
+
+impl<const D: usize> Hyper<D> {
+    /// Local variable `index` at `value`: gradient the unit vector, Hessian zero.
+    pub fn variable(value: f64, index: usize) -> Hyper<D> {
+        let mut out = Hyper::from(value);
+        out.gradient[index] = 1.0;
+        out
+    }
+
+    /// `g(self)` from `g`, `g'` and `g''` at `self.value`.
+    #[inline]
+    fn chain(self, g: f64, dg: f64, ddg: f64) -> Hyper<D> {
+        let mut out = Hyper::from(g);
+        for i in 0..D {
+            out.gradient[i] = dg * self.gradient[i];
+            for j in 0..D {
+                out.hessian[i][j] = dg * self.hessian[i][j] + ddg * self.gradient[i] * self.gradient[j];
+            }
+        }
+        out
+    }
+}
+
+impl<const D: usize> From<f64> for Hyper<D> {
+    fn from(value: f64) -> Hyper<D> {
+        Hyper { value, gradient: [0.0; D], hessian: [[0.0; D]; D] }
+    }
+}
+
+impl<const D: usize> PartialEq for Hyper<D> {
+    fn eq(&self, other: &Hyper<D>) -> bool {
+        self.value == other.value
+    }
+}
+
+impl<const D: usize> PartialOrd for Hyper<D> {
+    fn partial_cmp(&self, other: &Hyper<D>) -> Option<std::cmp::Ordering> {
+        self.value.partial_cmp(&other.value)
+    }
+}
+
+impl<const D: usize> Add for Hyper<D> {
+    type Output = Hyper<D>;
+    #[inline]
+    fn add(mut self, o: Hyper<D>) -> Hyper<D> {
+        self += o;
+        self
+    }
+}
+
+impl<const D: usize> AddAssign for Hyper<D> {
+    #[inline]
+    fn add_assign(&mut self, o: Hyper<D>) {
+        self.value += o.value;
+        for i in 0..D {
+            self.gradient[i] += o.gradient[i];
+            for j in 0..D {
+                self.hessian[i][j] += o.hessian[i][j];
+            }
+        }
+    }
+}
+
+impl<const D: usize> Sub for Hyper<D> {
+    type Output = Hyper<D>;
+    #[inline]
+    fn sub(self, o: Hyper<D>) -> Hyper<D> {
+        self + (-o)
+    }
+}
+
+impl<const D: usize> Neg for Hyper<D> {
+    type Output = Hyper<D>;
+    #[inline]
+    fn neg(mut self) -> Hyper<D> {
+        self.value = -self.value;
+        for i in 0..D {
+            self.gradient[i] = -self.gradient[i];
+            for j in 0..D {
+                self.hessian[i][j] = -self.hessian[i][j];
+            }
+        }
+        self
+    }
+}
+
+impl<const D: usize> Mul for Hyper<D> {
+    type Output = Hyper<D>;
+    #[inline]
+    fn mul(self, o: Hyper<D>) -> Hyper<D> {
+        let mut out = Hyper::from(self.value * o.value);
+        for i in 0..D {
+            out.gradient[i] = self.value * o.gradient[i] + o.value * self.gradient[i];
+            for j in 0..D {
+                out.hessian[i][j] = self.value * o.hessian[i][j]
+                    + o.value * self.hessian[i][j]
+                    + self.gradient[i] * o.gradient[j]
+                    + o.gradient[i] * self.gradient[j];
+            }
+        }
+        out
+    }
+}
+
+impl<const D: usize> Div for Hyper<D> {
+    type Output = Hyper<D>;
+    #[inline]
+    fn div(self, o: Hyper<D>) -> Hyper<D> {
+        let r = 1.0 / o.value;
+        self * o.chain(r, -r * r, 2.0 * r * r * r)
+    }
+}
+
+impl<const D: usize> Real for Hyper<D> {
+    fn abs(self) -> Hyper<D> {
+        if self.value < 0.0 {
+            -self
+        } else {
+            self
+        }
+    }
+    fn sqrt(self) -> Hyper<D> {
+        let s = self.value.sqrt();
+        self.chain(s, 0.5 / s, -0.25 / (s * self.value))
+    }
+    fn value(self) -> f64 {
+        self.value
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hyper_derivatives_match_calculus() {
+        // f(x, y) = x^2 y / (x + y) + sqrt(x): derivatives by hand.
+        let (x0, y0) = (1.3, 0.7);
+        let (x, y) = (Hyper::<2>::variable(x0, 0), Hyper::<2>::variable(y0, 1));
+        let f = x * x * y / (x + y) + x.sqrt();
+        let s = x0 + y0;
+        let value = x0 * x0 * y0 / s + x0.sqrt();
+        let fx = (2.0 * x0 * y0 * s - x0 * x0 * y0) / (s * s) + 0.5 / x0.sqrt();
+        let fy = (x0 * x0 * s - x0 * x0 * y0) / (s * s);
+        // x^2 y / s = x^2 y s^-1: second derivatives.
+        let fxx = 2.0 * y0 / s - 4.0 * x0 * y0 / (s * s) + 2.0 * x0 * x0 * y0 / (s * s * s) - 0.25 / x0.powf(1.5);
+        let fyy = -2.0 * x0 * x0 / (s * s) + 2.0 * x0 * x0 * y0 / (s * s * s);
+        let fxy = 2.0 * x0 / s - 2.0 * x0 * y0 / (s * s) - x0 * x0 / (s * s) + 2.0 * x0 * x0 * y0 / (s * s * s);
+        for (got, want) in [
+            (f.value, value),
+            (f.gradient[0], fx),
+            (f.gradient[1], fy),
+            (f.hessian[0][0], fxx),
+            (f.hessian[1][1], fyy),
+            (f.hessian[0][1], fxy),
+            (f.hessian[1][0], fxy),
+        ] {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+    }
+}

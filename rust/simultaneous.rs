@@ -1,0 +1,667 @@
+//! The simultaneous formulation of the timing problem, for interior-point and SQP solvers:
+//! the knot accelerations are variables beside the intervals and the free positions, the
+//! spline equations are equality constraints, and every limit is a smooth constraint on a few
+//! neighbouring variables, so the Jacobian and the Hessian of the Lagrangian are sparse and
+//! exact.
+//!
+//! Variables, in this order (`Layout`):
+//!
+//! - `h`: the interval times (`n_knots - 1`);
+//! - the free positions, knot-major `(n_free, N)` (so `[h; free]` is the decision vector of
+//!   the reduced formulation, `nlp`);
+//! - `a`: the interior knot accelerations, knot-major `(n_knots - 2, N)` (the end knots have
+//!   zero acceleration; the two extra knots' positions follow from them, `spline`);
+//! - `lam_up`, `lam_down`: one velocity certificate auxiliary per interval, joint and side;
+//! - with position limits, two position certificate auxiliaries `(b1, b2)` per interval,
+//!   joint and side.
+//!
+//! Constraints, element by element (each element is a small function of at most
+//! `MAX_LOCAL` variables, differentiated to second order by `Hyper`):
+//!
+//! - continuity of velocity at every interior knot and joint, in units of the joint's
+//!   acceleration limit (`= 0`);
+//! - per interval and joint: the start velocity over its limit and the jerk over its limit
+//!   (both in `[-1, 1]`), and for each side of the velocity limit the certificate that the
+//!   quadratic `1 -+ v(s) / VC` is nonnegative on `s` in `[0, 1]` (Lukacs: `p(s) - lam s (1 - s)`
+//!   is a nonnegative quadratic, `4 c0 (c2 + lam) - (c1 - lam)^2 >= 0` and `c2 + lam >= 0`);
+//! - with position limits, per interval, joint and side: the certificate that the cubic
+//!   `p(s) = (upper - q(s)) / span` (or `(q(s) - lower) / span`) is nonnegative on `[0, 1]`,
+//!   exactly, between knots too: `p(s) = s sigma1(s) + (1 - s) sigma2(s)` with `sigma1`,
+//!   `sigma2` sums of squares (Lukacs for odd degree), each a 2x2 positive semidefinite Gram
+//!   matrix. Matching the coefficients leaves two free entries, `b1` and `b2`; the
+//!   constraints are `p(0) >= 0`, `det(sigma2) >= 0`, `alpha0 >= 0`, `alpha2 >= 0`,
+//!   `det(sigma1) >= 0`, and the bound `b2 >= 0`.
+//!
+//! The acceleration limits are bounds on `a`. The objective is
+//! `(k_T N sum(h) + k_J sum (a_{i+1} - a_i)^2 / h_i) / objective_unit`: the unit (the
+//! objective at the start, say) keeps it of order one.
+
+use std::collections::HashMap;
+
+use crate::hyper::Hyper;
+use crate::problem::{KnotKind, Problem};
+use crate::real::Real;
+use crate::trajectory::Trajectory;
+
+/// Most variables an element depends on (an interval of a path of three knots, both of
+/// whose ends are extra knots, has seven).
+pub const MAX_LOCAL: usize = 8;
+type H = Hyper<MAX_LOCAL>;
+
+/// Most outputs of one element.
+const MAX_OUT: usize = 6;
+
+/// Where a knot's position comes from, in an element's local variables.
+#[derive(Debug, Clone, Copy)]
+enum Position {
+    Given(f64),
+    Local(usize),
+    /// `given + h^2 a / 6`: an extra knot (`spline`: zero velocity at the end).
+    Extra {
+        given: f64,
+        h: usize,
+        a: usize,
+    },
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Acceleration {
+    Zero,
+    Local(usize),
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    /// At a knot: `h` = [left, right], three positions and accelerations around it.
+    Continuity,
+    /// On an interval: `h[0]`, positions and accelerations [start, end], `aux` = the two
+    /// velocity certificates.
+    Interval,
+    /// On an interval: as `Interval`, `aux` = `(b1, b2)` of one side of the position limit.
+    Position { upper: bool },
+}
+
+#[derive(Debug, Clone)]
+struct Element {
+    kind: Kind,
+    joint: usize,
+    /// Global index of each local variable.
+    vars: Vec<usize>,
+    h: [usize; 2],
+    q: [Position; 3],
+    a: [Acceleration; 3],
+    aux: [usize; 2],
+    /// First constraint row, and the number of rows.
+    row: usize,
+    n_out: usize,
+    /// `(output, local, Jacobian slot)` of every structural nonzero.
+    jacobian: Vec<(usize, usize, usize)>,
+    /// `(local, local, Hessian slot)` of every structural nonzero of the lower triangle.
+    hessian: Vec<(usize, usize, usize)>,
+}
+
+/// Offsets of the variable blocks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    pub n_intervals: usize,
+    pub n_joints: usize,
+    pub free: usize,
+    pub accelerations: usize,
+    pub velocity_certificates: usize,
+    pub position_certificates: usize,
+    pub n_variables: usize,
+}
+
+impl Layout {
+    fn new(problem: &Problem) -> Layout {
+        let (n, nj) = (problem.n_knots(), problem.n_joints());
+        let free = n - 1;
+        let accelerations = free + problem.n_free() * nj;
+        let velocity_certificates = accelerations + (n - 2) * nj;
+        let position_certificates = velocity_certificates + 2 * (n - 1) * nj;
+        let n_position = if problem.position_limits().is_some() { 4 * (n - 1) * nj } else { 0 };
+        Layout {
+            n_intervals: n - 1,
+            n_joints: nj,
+            free,
+            accelerations,
+            velocity_certificates,
+            position_certificates,
+            n_variables: position_certificates + n_position,
+        }
+    }
+
+    /// Length of the decision vector `[h; free]`.
+    pub fn n_decision(&self) -> usize {
+        self.accelerations
+    }
+    fn acceleration(&self, knot: usize, joint: usize) -> usize {
+        self.accelerations + (knot - 1) * self.n_joints + joint
+    }
+    fn lam(&self, interval: usize, joint: usize, up: bool) -> usize {
+        let side = if up { 0 } else { self.n_intervals * self.n_joints };
+        self.velocity_certificates + side + interval * self.n_joints + joint
+    }
+    fn beta(&self, interval: usize, joint: usize, upper: bool) -> [usize; 2] {
+        let first = self.position_certificates + ((interval * self.n_joints + joint) * 2 + usize::from(!upper)) * 2;
+        [first, first + 1]
+    }
+}
+
+/// The NLP of one problem, its structure computed once.
+#[derive(Debug, Clone)]
+pub struct SimultaneousNlp {
+    problem: Problem,
+    layout: Layout,
+    elements: Vec<Element>,
+    n_constraints: usize,
+    constraint_lower: Vec<f64>,
+    constraint_upper: Vec<f64>,
+    jacobian_rows: Vec<usize>,
+    jacobian_cols: Vec<usize>,
+    hessian_rows: Vec<usize>,
+    hessian_cols: Vec<usize>,
+    objective_unit: f64,
+}
+
+/// Collects an element's local variables (each global variable once).
+struct Locals {
+    vars: Vec<usize>,
+}
+
+impl Locals {
+    fn slot(&mut self, global: usize) -> usize {
+        if let Some(i) = self.vars.iter().position(|&g| g == global) {
+            return i;
+        }
+        self.vars.push(global);
+        self.vars.len() - 1
+    }
+}
+
+impl SimultaneousNlp {
+    pub fn new(problem: &Problem) -> SimultaneousNlp {
+        let layout = Layout::new(problem);
+        let (n, nj) = (problem.n_knots(), problem.n_joints());
+        let mut elements = Vec::new();
+        let mut row = 0;
+        let mut lower = Vec::new();
+        let mut upper = Vec::new();
+        let mut push = |kind: Kind, joint: usize, knots: &[usize], intervals: [usize; 2], aux: &[usize]| {
+            let mut locals = Locals { vars: Vec::new() };
+            let h = [locals.slot(intervals[0]), locals.slot(intervals[1])];
+            let mut q = [Position::Given(0.0); 3];
+            let mut a = [Acceleration::Zero; 3];
+            for (slot, &k) in knots.iter().enumerate() {
+                q[slot] = knot_position(problem, &layout, &mut locals, k, joint);
+                a[slot] = if k == 0 || k == n - 1 {
+                    Acceleration::Zero
+                } else {
+                    Acceleration::Local(locals.slot(layout.acceleration(k, joint)))
+                };
+            }
+            let aux = [aux.first().map_or(0, |&g| locals.slot(g)), aux.get(1).map_or(0, |&g| locals.slot(g))];
+            let n_out = match kind {
+                Kind::Continuity => 1,
+                Kind::Interval => 6,
+                Kind::Position { .. } => 5,
+            };
+            assert!(locals.vars.len() <= MAX_LOCAL);
+            let element = Element {
+                kind,
+                joint,
+                vars: locals.vars,
+                h,
+                q,
+                a,
+                aux,
+                row,
+                n_out,
+                jacobian: Vec::new(),
+                hessian: Vec::new(),
+            };
+            row += n_out;
+            let (lo, hi): (&[f64], &[f64]) = match kind {
+                Kind::Continuity => (&[0.0], &[0.0]),
+                Kind::Interval => (
+                    &[-1.0, -1.0, 0.0, 0.0, 0.0, 0.0],
+                    &[1.0, 1.0, f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY],
+                ),
+                Kind::Position { .. } => (&[0.0; 5], &[f64::INFINITY; 5]),
+            };
+            lower.extend_from_slice(lo);
+            upper.extend_from_slice(hi);
+            elements.push(element);
+        };
+        for k in 1..n - 1 {
+            for j in 0..nj {
+                push(Kind::Continuity, j, &[k - 1, k, k + 1], [k - 1, k], &[]);
+            }
+        }
+        for i in 0..n - 1 {
+            for j in 0..nj {
+                push(Kind::Interval, j, &[i, i + 1], [i, i], &[layout.lam(i, j, true), layout.lam(i, j, false)]);
+            }
+        }
+        if problem.position_limits().is_some() {
+            for i in 0..n - 1 {
+                for j in 0..nj {
+                    for upper in [true, false] {
+                        push(Kind::Position { upper }, j, &[i, i + 1], [i, i], &layout.beta(i, j, upper));
+                    }
+                }
+            }
+        }
+        let mut nlp = SimultaneousNlp {
+            problem: problem.clone(),
+            layout,
+            elements,
+            n_constraints: row,
+            constraint_lower: lower,
+            constraint_upper: upper,
+            jacobian_rows: Vec::new(),
+            jacobian_cols: Vec::new(),
+            hessian_rows: Vec::new(),
+            hessian_cols: Vec::new(),
+            objective_unit: 1.0,
+        };
+        nlp.find_structure();
+        nlp
+    }
+
+    /// The structural nonzeros of every element, found by evaluating it at two points of
+    /// pseudo-random values: an entry of a polynomial or rational function that vanishes at
+    /// both is zero everywhere (but on a set of measure zero, which fixed points avoid).
+    #[allow(clippy::needless_range_loop)] // (output, local, local) indices of small matrices
+    fn find_structure(&mut self) {
+        let mut hessian_slots: HashMap<(usize, usize), usize> = HashMap::new();
+        let mut elements = std::mem::take(&mut self.elements);
+        for element in &mut elements {
+            let mut jac = [[false; MAX_LOCAL]; MAX_OUT];
+            let mut hes = [[false; MAX_LOCAL]; MAX_LOCAL];
+            for trial in 0..2 {
+                let x: Vec<H> = (0..element.vars.len())
+                    .map(|i| H::variable(0.5 + 0.37 * ((i * 7 + trial * 13 + 3) % 11) as f64 / 11.0, i))
+                    .collect();
+                let mut out = [H::from(0.0); MAX_OUT];
+                let objective = self.element_outputs(element, &x, &mut out);
+                for (o, value) in out.iter().enumerate().take(element.n_out) {
+                    for p in 0..element.vars.len() {
+                        jac[o][p] |= value.gradient[p] != 0.0;
+                        for r in 0..element.vars.len() {
+                            hes[p][r] |= value.hessian[p][r] != 0.0;
+                        }
+                    }
+                }
+                for p in 0..element.vars.len() {
+                    for r in 0..element.vars.len() {
+                        hes[p][r] |= objective.hessian[p][r] != 0.0;
+                    }
+                }
+            }
+            for (o, row) in jac.iter().enumerate().take(element.n_out) {
+                for (p, &nonzero) in row.iter().enumerate().take(element.vars.len()) {
+                    if nonzero {
+                        element.jacobian.push((o, p, self.jacobian_rows.len()));
+                        self.jacobian_rows.push(element.row + o);
+                        self.jacobian_cols.push(element.vars[p]);
+                    }
+                }
+            }
+            for p in 0..element.vars.len() {
+                for r in 0..element.vars.len() {
+                    let (gp, gr) = (element.vars[p], element.vars[r]);
+                    if !hes[p][r] || gp < gr {
+                        continue;
+                    }
+                    let next = hessian_slots.len();
+                    let slot = *hessian_slots.entry((gp, gr)).or_insert(next);
+                    if slot == self.hessian_rows.len() {
+                        self.hessian_rows.push(gp);
+                        self.hessian_cols.push(gr);
+                    }
+                    element.hessian.push((p, r, slot));
+                }
+            }
+        }
+        self.elements = elements;
+    }
+
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+    pub fn problem(&self) -> &Problem {
+        &self.problem
+    }
+    pub fn n_variables(&self) -> usize {
+        self.layout.n_variables
+    }
+    pub fn n_constraints(&self) -> usize {
+        self.n_constraints
+    }
+    /// Constraint bounds: `lower <= g(x) <= upper`.
+    pub fn constraint_bounds(&self) -> (&[f64], &[f64]) {
+        (&self.constraint_lower, &self.constraint_upper)
+    }
+    /// The objective is divided by this (default 1).
+    pub fn set_objective_unit(&mut self, unit: f64) {
+        self.objective_unit = unit;
+    }
+    pub fn objective_unit(&self) -> f64 {
+        self.objective_unit
+    }
+
+    /// Variable bounds, with `h >= interval_floor`.
+    pub fn variable_bounds(&self, interval_floor: f64) -> (Vec<f64>, Vec<f64>) {
+        let l = self.layout;
+        let (mut lower, mut upper) = (vec![f64::NEG_INFINITY; l.n_variables], vec![f64::INFINITY; l.n_variables]);
+        lower[..l.n_intervals].fill(interval_floor);
+        let limits = self.problem.max_acceleration();
+        for i in l.accelerations..l.velocity_certificates {
+            let ac = limits[(i - l.accelerations) % l.n_joints];
+            lower[i] = -ac;
+            upper[i] = ac;
+        }
+        lower[l.velocity_certificates..l.position_certificates].fill(0.0);
+        for b2 in (l.position_certificates + 1..l.n_variables).step_by(2) {
+            lower[b2] = 0.0;
+        }
+        (lower, upper)
+    }
+
+    /// `(rows, cols)` of the constraint Jacobian's structural nonzeros, in the order
+    /// `jacobian_values` fills.
+    pub fn jacobian_structure(&self) -> (&[usize], &[usize]) {
+        (&self.jacobian_rows, &self.jacobian_cols)
+    }
+    /// `(rows, cols)` (`row >= col`) of the lower triangle of the Lagrangian's Hessian.
+    pub fn hessian_structure(&self) -> (&[usize], &[usize]) {
+        (&self.hessian_rows, &self.hessian_cols)
+    }
+
+    pub fn objective(&self, x: &[f64]) -> f64 {
+        let l = self.layout;
+        let o = self.problem.objective();
+        let mut total = o.time_weight * l.n_joints as f64 * x[..l.n_intervals].iter().sum::<f64>();
+        if !o.is_minimum_time() {
+            let mut out = [0.0; MAX_OUT];
+            for element in self.elements.iter().filter(|e| matches!(e.kind, Kind::Interval)) {
+                let local: Vec<f64> = element.vars.iter().map(|&g| x[g]).collect();
+                total += self.element_outputs(element, &local, &mut out);
+            }
+        }
+        total / self.objective_unit
+    }
+
+    pub fn objective_gradient(&self, x: &[f64], gradient: &mut [f64]) {
+        let l = self.layout;
+        let o = self.problem.objective();
+        gradient.fill(0.0);
+        gradient[..l.n_intervals].fill(o.time_weight * l.n_joints as f64 / self.objective_unit);
+        if !o.is_minimum_time() {
+            let mut out = [H::from(0.0); MAX_OUT];
+            for element in self.elements.iter().filter(|e| matches!(e.kind, Kind::Interval)) {
+                let local = self.seed(element, x);
+                let value = self.element_outputs(element, &local, &mut out);
+                for (p, &g) in element.vars.iter().enumerate() {
+                    gradient[g] += value.gradient[p] / self.objective_unit;
+                }
+            }
+        }
+    }
+
+    /// The constraint vector `g(x)` into `out` (`n_constraints` long).
+    pub fn constraints(&self, x: &[f64], out: &mut [f64]) {
+        let mut values = [0.0; MAX_OUT];
+        let mut local = [0.0; MAX_LOCAL];
+        for element in &self.elements {
+            for (p, &g) in element.vars.iter().enumerate() {
+                local[p] = x[g];
+            }
+            self.element_outputs(element, &local[..element.vars.len()], &mut values);
+            out[element.row..element.row + element.n_out].copy_from_slice(&values[..element.n_out]);
+        }
+    }
+
+    /// The Jacobian's values at `x`, in the order of `jacobian_structure`.
+    pub fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
+        let mut out = [H::from(0.0); MAX_OUT];
+        for element in &self.elements {
+            let local = self.seed(element, x);
+            self.element_outputs(element, &local, &mut out);
+            for &(o, p, slot) in &element.jacobian {
+                values[slot] = out[o].gradient[p];
+            }
+        }
+    }
+
+    /// The lower triangle of `obj_factor * Hessian(f) + sum_i lambda_i Hessian(g_i)` at `x`,
+    /// in the order of `hessian_structure`.
+    pub fn hessian_values(&self, x: &[f64], obj_factor: f64, lambda: &[f64], values: &mut [f64]) {
+        values.fill(0.0);
+        let mut out = [H::from(0.0); MAX_OUT];
+        let objective_weight = obj_factor / self.objective_unit;
+        for element in &self.elements {
+            let local = self.seed(element, x);
+            let objective = self.element_outputs(element, &local, &mut out);
+            for &(p, r, slot) in &element.hessian {
+                let mut sum = objective_weight * objective.hessian[p][r];
+                for (o, value) in out.iter().enumerate().take(element.n_out) {
+                    sum += lambda[element.row + o] * value.hessian[p][r];
+                }
+                values[slot] += sum;
+            }
+        }
+    }
+
+    fn seed(&self, element: &Element, x: &[f64]) -> Vec<H> {
+        element.vars.iter().enumerate().map(|(p, &g)| H::variable(x[g], p)).collect()
+    }
+
+    /// The element's constraint outputs into `out`, and its share of the objective (before
+    /// the unit; only intervals with a jerk weight have one).
+    fn element_outputs<T: Real>(&self, e: &Element, x: &[T], out: &mut [T]) -> T {
+        let j = e.joint;
+        let q = |slot: usize| -> T {
+            match e.q[slot] {
+                Position::Given(v) => T::from(v),
+                Position::Local(p) => x[p],
+                Position::Extra { given, h, a } => T::from(given) + x[h] * x[h] * x[a] / T::from(6.0),
+            }
+        };
+        let acc = |slot: usize| -> T {
+            match e.a[slot] {
+                Acceleration::Zero => T::from(0.0),
+                Acceleration::Local(p) => x[p],
+            }
+        };
+        let zero = T::from(0.0);
+        match e.kind {
+            Kind::Continuity => {
+                let (hl, hr) = (x[e.h[0]], x[e.h[1]]);
+                let (ql, qm, qr) = (q(0), q(1), q(2));
+                let (al, am, ar) = (acc(0), acc(1), acc(2));
+                let residual = hl * al + T::from(2.0) * (hl + hr) * am + hr * ar
+                    - T::from(6.0) * ((qr - qm) / hr - (qm - ql) / hl);
+                out[0] = residual / T::from(self.problem.max_acceleration()[j]);
+                zero
+            }
+            Kind::Interval => {
+                let h = x[e.h[0]];
+                let (q0, q1, a0, a1) = (q(0), q(1), acc(0), acc(1));
+                let vc = T::from(self.problem.max_velocity()[j]);
+                let v0 = (q1 - q0) / h - h * (T::from(2.0) * a0 + a1) / T::from(6.0);
+                out[0] = v0 / vc;
+                out[1] = (a1 - a0) / (h * T::from(self.problem.max_jerk()[j]));
+                for (side, sign) in [(0usize, 1.0), (1, -1.0)] {
+                    let lam = x[e.aux[side]];
+                    let s = T::from(sign);
+                    let c0 = T::from(1.0) - s * v0 / vc;
+                    let c1 = -(s * a0 * h / vc);
+                    let c2 = -(s * (a1 - a0) * h / (T::from(2.0) * vc));
+                    let d = c1 - lam;
+                    out[2 + 2 * side] = T::from(4.0) * c0 * (c2 + lam) - d * d;
+                    out[3 + 2 * side] = c2 + lam;
+                }
+                let o = self.problem.objective();
+                if o.is_minimum_time() {
+                    zero
+                } else {
+                    let jump = a1 - a0;
+                    T::from(o.jerk_weight) * jump * jump / h
+                }
+            }
+            Kind::Position { upper } => {
+                let limits = self.problem.position_limits().expect("position elements exist only with limits");
+                let (low, high) = (limits.lower[j], limits.upper[j]);
+                let span = T::from(high - low);
+                let h = x[e.h[0]];
+                let (q0, q1, a0, a1) = (q(0), q(1), acc(0), acc(1));
+                let hh = h * h;
+                // q(s) = Q0 + Q1 s + Q2 s^2 + Q3 s^3 on the interval, s in [0, 1].
+                let big_q1 = (q1 - q0) - hh * (T::from(2.0) * a0 + a1) / T::from(6.0);
+                let big_q2 = a0 * hh / T::from(2.0);
+                let big_q3 = hh * (a1 - a0) / T::from(6.0);
+                let (p0, p1, p2, p3) = if upper {
+                    ((T::from(high) - q0) / span, -big_q1 / span, -big_q2 / span, -big_q3 / span)
+                } else {
+                    ((q0 - T::from(low)) / span, big_q1 / span, big_q2 / span, big_q3 / span)
+                };
+                let (b1, b2) = (x[e.aux[0]], x[e.aux[1]]);
+                let alpha0 = p1 + p0 - T::from(2.0) * b1;
+                let alpha2 = p3 + b2;
+                let alpha1 = (p2 + T::from(2.0) * b1 - b2) / T::from(2.0);
+                out[0] = p0;
+                out[1] = p0 * b2 - b1 * b1;
+                out[2] = alpha0;
+                out[3] = alpha2;
+                out[4] = alpha0 * alpha2 - alpha1 * alpha1;
+                zero
+            }
+        }
+    }
+
+    /// The full variable vector at the decision vector `z = [h; free]` (`free` may be empty
+    /// for the default free positions): the spline's knot accelerations, each velocity
+    /// certificate at the value that best certifies it, and each position certificate at
+    /// the best of a grid (`certify_cubic`). Returns `None` where the spline at `z` is not
+    /// finite.
+    pub fn start(&self, z: &[f64]) -> Option<Vec<f64>> {
+        let l = self.layout;
+        let (h, free) = z.split_at(l.n_intervals);
+        let free_positions: Vec<f64> = if free.is_empty() && self.problem.n_free() > 0 {
+            self.problem.default_free_positions()
+        } else {
+            free.to_vec()
+        };
+        let trajectory = Trajectory::new(&self.problem, h, &free_positions).ok()?;
+        let (q, a) = (trajectory.knot_positions(), trajectory.knot_accelerations());
+        let (n, nj) = (self.problem.n_knots(), l.n_joints);
+        let mut x = vec![0.0; l.n_variables];
+        x[..l.n_intervals].copy_from_slice(h);
+        x[l.free..l.accelerations].copy_from_slice(&free_positions);
+        x[l.accelerations..l.velocity_certificates].copy_from_slice(&a[nj..(n - 1) * nj]);
+        for i in 0..n - 1 {
+            for j in 0..nj {
+                let (q0, q1, a0, a1) = (q[i * nj + j], q[(i + 1) * nj + j], a[i * nj + j], a[(i + 1) * nj + j]);
+                let vc = self.problem.max_velocity()[j];
+                let v0 = (q1 - q0) / h[i] - h[i] * (2.0 * a0 + a1) / 6.0;
+                for up in [true, false] {
+                    let sign = if up { 1.0 } else { -1.0 };
+                    let c0 = 1.0 - sign * v0 / vc;
+                    let c1 = -sign * a0 * h[i] / vc;
+                    x[l.lam(i, j, up)] = (c1 + 2.0 * c0).max(0.0);
+                }
+                if let Some(limits) = self.problem.position_limits() {
+                    let (low, high) = (limits.lower[j], limits.upper[j]);
+                    let span = high - low;
+                    let hh = h[i] * h[i];
+                    let coefficients =
+                        [q0, (q1 - q0) - hh * (2.0 * a0 + a1) / 6.0, a0 * hh / 2.0, hh * (a1 - a0) / 6.0];
+                    for upper in [true, false] {
+                        let p = if upper {
+                            [
+                                (high - q0) / span,
+                                -coefficients[1] / span,
+                                -coefficients[2] / span,
+                                -coefficients[3] / span,
+                            ]
+                        } else {
+                            [(q0 - low) / span, coefficients[1] / span, coefficients[2] / span, coefficients[3] / span]
+                        };
+                        let [b1, b2] = l.beta(i, j, upper);
+                        let (c1, c2) = certify_cubic(p);
+                        x[b1] = c1;
+                        x[b2] = c2;
+                    }
+                }
+            }
+        }
+        Some(x)
+    }
+}
+
+/// `(b1, b2)` that make the certificate of `p(s) = p0 + p1 s + p2 s^2 + p3 s^3 >= 0` on
+/// `[0, 1]` hold with the largest margin on a grid (the smallest of the five constraints,
+/// each relative to the size of `p`): a start for the solver, which then moves them.
+pub fn certify_cubic(p: [f64; 4]) -> (f64, f64) {
+    let size = p.iter().fold(0.0_f64, |m, c| m.max(c.abs())).max(1e-12);
+    let margin = |b1: f64, b2: f64| {
+        let alpha0 = p[1] + p[0] - 2.0 * b1;
+        let alpha2 = p[3] + b2;
+        let alpha1 = (p[2] + 2.0 * b1 - b2) / 2.0;
+        let terms = [
+            p[0] / size,
+            (p[0] * b2 - b1 * b1) / (size * size),
+            alpha0 / size,
+            alpha2 / size,
+            (alpha0 * alpha2 - alpha1 * alpha1) / (size * size),
+        ];
+        terms.iter().fold(f64::INFINITY, |m, &t| m.min(t))
+    };
+    const STEPS: usize = 24;
+    let mut best = (0.0, size, f64::NEG_INFINITY);
+    // b2 in [0, 4 size], b1 in [-2 size, 2 size]; then a finer grid around the best.
+    let (mut b1_range, mut b2_range) = ((-2.0 * size, 2.0 * size), (0.0, 4.0 * size));
+    for _ in 0..3 {
+        for s in 0..=STEPS {
+            let b2 = b2_range.0 + (b2_range.1 - b2_range.0) * s as f64 / STEPS as f64;
+            for r in 0..=STEPS {
+                let b1 = b1_range.0 + (b1_range.1 - b1_range.0) * r as f64 / STEPS as f64;
+                let m = margin(b1, b2);
+                if m > best.2 {
+                    best = (b1, b2, m);
+                }
+            }
+        }
+        let (w1, w2) = ((b1_range.1 - b1_range.0) / STEPS as f64, (b2_range.1 - b2_range.0) / STEPS as f64);
+        b1_range = (best.0 - 2.0 * w1, best.0 + 2.0 * w1);
+        b2_range = ((best.1 - 2.0 * w2).max(0.0), best.1 + 2.0 * w2);
+    }
+    (best.0, best.1)
+}
+
+/// Where knot `k`'s position of `joint` comes from.
+fn knot_position(problem: &Problem, layout: &Layout, locals: &mut Locals, k: usize, joint: usize) -> Position {
+    let (n, m) = (problem.n_knots(), problem.n_points());
+    let waypoints = problem.joint_waypoints(joint);
+    match problem.knot_kinds()[k] {
+        KnotKind::Via(v) => Position::Given(waypoints[v]),
+        KnotKind::Free(f) => Position::Local(locals.slot(layout.free + f * layout.n_joints + joint)),
+        KnotKind::Extra => {
+            if k == 1 {
+                Position::Extra {
+                    given: waypoints[0],
+                    h: locals.slot(0),
+                    a: locals.slot(layout.acceleration(1, joint)),
+                }
+            } else {
+                Position::Extra {
+                    given: waypoints[m - 1],
+                    h: locals.slot(n - 2),
+                    a: locals.slot(layout.acceleration(n - 2, joint)),
+                }
+            }
+        }
+    }
+}
