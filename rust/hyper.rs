@@ -176,3 +176,123 @@ mod tests {
         }
     }
 }
+
+/// First-order forward mode over `D` local variables: a value and its gradient. The
+/// Jacobian needs no second derivatives, and this costs `D` operations per operation where
+/// `Hyper` costs `D^2`.
+#[derive(Debug, Clone, Copy)]
+pub struct Gradient<const D: usize> {
+    pub value: f64,
+    pub gradient: [f64; D],
+}
+
+impl<const D: usize> Gradient<D> {
+    pub fn variable(value: f64, index: usize) -> Gradient<D> {
+        let mut out = Gradient::from(value);
+        out.gradient[index] = 1.0;
+        out
+    }
+}
+
+impl<const D: usize> From<f64> for Gradient<D> {
+    fn from(value: f64) -> Gradient<D> {
+        Gradient { value, gradient: [0.0; D] }
+    }
+}
+
+impl<const D: usize> PartialEq for Gradient<D> {
+    fn eq(&self, other: &Gradient<D>) -> bool {
+        self.value == other.value
+    }
+}
+
+impl<const D: usize> PartialOrd for Gradient<D> {
+    fn partial_cmp(&self, other: &Gradient<D>) -> Option<std::cmp::Ordering> {
+        self.value.partial_cmp(&other.value)
+    }
+}
+
+impl<const D: usize> Add for Gradient<D> {
+    type Output = Gradient<D>;
+    #[inline]
+    fn add(mut self, o: Gradient<D>) -> Gradient<D> {
+        self += o;
+        self
+    }
+}
+
+impl<const D: usize> AddAssign for Gradient<D> {
+    #[inline]
+    fn add_assign(&mut self, o: Gradient<D>) {
+        self.value += o.value;
+        for i in 0..D {
+            self.gradient[i] += o.gradient[i];
+        }
+    }
+}
+
+impl<const D: usize> Sub for Gradient<D> {
+    type Output = Gradient<D>;
+    #[inline]
+    fn sub(self, o: Gradient<D>) -> Gradient<D> {
+        self + (-o)
+    }
+}
+
+impl<const D: usize> Neg for Gradient<D> {
+    type Output = Gradient<D>;
+    #[inline]
+    fn neg(mut self) -> Gradient<D> {
+        self.value = -self.value;
+        for g in &mut self.gradient {
+            *g = -*g;
+        }
+        self
+    }
+}
+
+impl<const D: usize> Mul for Gradient<D> {
+    type Output = Gradient<D>;
+    #[inline]
+    fn mul(self, o: Gradient<D>) -> Gradient<D> {
+        let mut out = Gradient::from(self.value * o.value);
+        for i in 0..D {
+            out.gradient[i] = self.value * o.gradient[i] + o.value * self.gradient[i];
+        }
+        out
+    }
+}
+
+impl<const D: usize> Div for Gradient<D> {
+    type Output = Gradient<D>;
+    #[inline]
+    fn div(self, o: Gradient<D>) -> Gradient<D> {
+        let r = 1.0 / o.value;
+        let mut out = Gradient::from(self.value * r);
+        for i in 0..D {
+            out.gradient[i] = (self.gradient[i] - out.value * o.gradient[i]) * r;
+        }
+        out
+    }
+}
+
+impl<const D: usize> Real for Gradient<D> {
+    fn abs(self) -> Gradient<D> {
+        if self.value < 0.0 {
+            -self
+        } else {
+            self
+        }
+    }
+    fn sqrt(self) -> Gradient<D> {
+        let s = self.value.sqrt();
+        let mut out = Gradient::from(s);
+        for i in 0..D {
+            out.gradient[i] = 0.5 / s * self.gradient[i];
+        }
+        out
+    }
+    fn value(self) -> f64 {
+        self.value
+    }
+}

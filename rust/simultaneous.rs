@@ -38,7 +38,7 @@
 
 use std::collections::HashMap;
 
-use crate::hyper::Hyper;
+use crate::hyper::{Gradient, Hyper};
 use crate::problem::{KnotKind, Problem};
 use crate::real::Real;
 use crate::trajectory::Trajectory;
@@ -47,6 +47,7 @@ use crate::trajectory::Trajectory;
 /// whose ends are extra knots, has seven).
 pub const MAX_LOCAL: usize = 8;
 type H = Hyper<MAX_LOCAL>;
+type G = Gradient<MAX_LOCAL>;
 
 /// Most outputs of one element.
 const MAX_OUT: usize = 6;
@@ -425,10 +426,14 @@ impl SimultaneousNlp {
 
     /// The Jacobian's values at `x`, in the order of `jacobian_structure`.
     pub fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
-        let mut out = [H::from(0.0); MAX_OUT];
+        let mut out = [G::from(0.0); MAX_OUT];
+        let mut local = [G::from(0.0); MAX_LOCAL];
         for element in &self.elements {
-            let local = self.seed(element, x);
-            self.element_outputs(element, &local, &mut out);
+            for (p, &g) in element.vars.iter().enumerate() {
+                local[p] = G::variable(x[g], p);
+            }
+            let local = &local[..element.vars.len()];
+            self.element_outputs(element, local, &mut out);
             for &(o, p, slot) in &element.jacobian {
                 values[slot] = out[o].gradient[p];
             }
@@ -663,5 +668,51 @@ fn knot_position(problem: &Problem, layout: &Layout, locals: &mut Locals, k: usi
                 }
             }
         }
+    }
+}
+
+/// The formulation as the interior-point method sees it, with the interval floor of its
+/// variable bounds.
+pub struct BoundedNlp<'a> {
+    pub nlp: &'a SimultaneousNlp,
+    pub interval_floor: f64,
+}
+
+impl crate::interior::Nlp for BoundedNlp<'_> {
+    fn n_variables(&self) -> usize {
+        self.nlp.n_variables()
+    }
+    fn n_constraints(&self) -> usize {
+        self.nlp.n_constraints()
+    }
+    fn variable_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        self.nlp.variable_bounds(self.interval_floor)
+    }
+    fn constraint_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let (lower, upper) = self.nlp.constraint_bounds();
+        (lower.to_vec(), upper.to_vec())
+    }
+    fn objective(&self, x: &[f64]) -> f64 {
+        self.nlp.objective(x)
+    }
+    fn gradient(&self, x: &[f64], out: &mut [f64]) {
+        self.nlp.objective_gradient(x, out)
+    }
+    fn constraints(&self, x: &[f64], out: &mut [f64]) {
+        self.nlp.constraints(x, out)
+    }
+    fn jacobian_structure(&self) -> (Vec<usize>, Vec<usize>) {
+        let (rows, cols) = self.nlp.jacobian_structure();
+        (rows.to_vec(), cols.to_vec())
+    }
+    fn jacobian_values(&self, x: &[f64], out: &mut [f64]) {
+        self.nlp.jacobian_values(x, out)
+    }
+    fn hessian_structure(&self) -> (Vec<usize>, Vec<usize>) {
+        let (rows, cols) = self.nlp.hessian_structure();
+        (rows.to_vec(), cols.to_vec())
+    }
+    fn hessian_values(&self, x: &[f64], obj_factor: f64, lambda: &[f64], out: &mut [f64]) {
+        self.nlp.hessian_values(x, obj_factor, lambda, out)
     }
 }

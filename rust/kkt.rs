@@ -1,0 +1,209 @@
+//! The sparse symmetric indefinite factorization of the interior-point method's Newton
+//! (KKT) matrices: faer's approximate minimum degree ordering, computed once per sparsity
+//! pattern, and its simplicial LDL^T, with the inertia read off the pivots' signs.
+//!
+//! The matrix is `[[H, J^T], [J, -D]]` with `H` (the primal block) to be positive definite
+//! on the null space of `J` and `D` positive: its inertia must then be `(n, m, 0)`. faer's
+//! dynamic regularization is told the expected sign of every pivot; a pivot of the wrong
+//! sign (or too small) is counted, and a count above zero means the inertia is wrong, so the
+//! caller regularizes `H` further and factors again (IPOPT's inertia correction, without a
+//! pivoting solver: with the primal regularization large enough the matrix is
+//! quasi-definite, which LDL^T factors stably in any symmetric order).
+//!
+//! For the simultaneous formulation AMD finds the structure the issue asks a solver to
+//! exploit: every joint's variables are a banded chain in time, coupled to the other joints
+//! only through the interval times, so the elimination leaves a dense block the size of the
+//! number of intervals.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::sparse::linalg::amd;
+use faer::sparse::linalg::cholesky::simplicial;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par};
+
+/// A symmetric pattern (upper triangle, given as `(row, col)` pairs with `row <= col`,
+/// duplicates allowed: their values are summed), ordered and analysed once.
+pub struct KktFactor {
+    n: usize,
+    /// Column pointers and row indices of the permuted upper triangle.
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// For each input entry, its position in the permuted values.
+    position: Vec<usize>,
+    /// `perm[new] = old`.
+    perm: Vec<usize>,
+    signs: Vec<i8>,
+    symbolic: simplicial::SymbolicSimplicialCholesky<usize>,
+    values: Vec<f64>,
+    l_values: Vec<f64>,
+    stack: MemBuffer,
+    work: Vec<f64>,
+}
+
+/// The outcome of a numeric factorization.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Inertia {
+    /// `n_positive` pivots positive and the rest negative, as asked.
+    Correct,
+    /// This many pivots had the wrong sign or were too small.
+    Wrong(usize),
+}
+
+impl KktFactor {
+    /// `entries` are the `(row, col)` of the upper triangle; `positive` is the number of
+    /// leading rows whose pivots must be positive (the rest negative). `None` where faer
+    /// refuses the pattern (too large for its index type).
+    pub fn new(n: usize, entries: &[(usize, usize)], positive: usize) -> Option<KktFactor> {
+        // Upper-triangle CSC of the unpermuted pattern, for AMD.
+        let (col_ptr, row_idx, _) = compress(n, entries.iter().copied());
+        let symbolic = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+        let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
+        let mut buffer = MemBuffer::new(amd::order_scratch::<usize>(n, row_idx.len()));
+        amd::order(&mut perm, &mut perm_inv, symbolic, amd::Control::default(), MemStack::new(&mut buffer)).ok()?;
+        // The permuted upper triangle: entry (r, c) moves to (min, max) of the new indices.
+        let moved = entries.iter().map(|&(r, c)| {
+            let (a, b) = (perm_inv[r], perm_inv[c]);
+            (a.min(b), a.max(b))
+        });
+        let (col_ptr, row_idx, position) = compress(n, moved);
+        let pattern = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+        let mut etree = vec![0isize; n];
+        let mut col_counts = vec![0usize; n];
+        let mut buffer = MemBuffer::new(simplicial::prefactorize_symbolic_cholesky_scratch::<usize>(n, row_idx.len()));
+        let etree_ref = simplicial::prefactorize_symbolic_cholesky(
+            &mut etree,
+            &mut col_counts,
+            pattern,
+            MemStack::new(&mut buffer),
+        );
+        let mut buffer = MemBuffer::new(simplicial::factorize_simplicial_symbolic_cholesky_scratch::<usize>(n));
+        let symbolic = simplicial::factorize_simplicial_symbolic_cholesky(
+            pattern,
+            etree_ref,
+            &col_counts,
+            MemStack::new(&mut buffer),
+        )
+        .ok()?;
+        let signs = perm.iter().map(|&old| if old < positive { 1 } else { -1 }).collect();
+        let l_values = vec![0.0; symbolic.len_val()];
+        let stack = MemBuffer::new(simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(n));
+        Some(KktFactor {
+            n,
+            values: vec![0.0; row_idx.len()],
+            col_ptr,
+            row_idx,
+            position,
+            perm,
+            signs,
+            symbolic,
+            l_values,
+            stack,
+            work: vec![0.0; n],
+        })
+    }
+
+    /// Entries of the factor L (a measure of the fill).
+    pub fn factor_entries(&self) -> usize {
+        self.symbolic.len_val()
+    }
+
+    /// Factors the matrix whose input entries have values `values` (in the order given to
+    /// `new`; duplicates summed).
+    pub fn factor(&mut self, values: &[f64]) -> Inertia {
+        self.values.fill(0.0);
+        for (&p, &v) in self.position.iter().zip(values) {
+            self.values[p] += v;
+        }
+        if self.values.iter().any(|v| !v.is_finite()) {
+            return Inertia::Wrong(self.n);
+        }
+        let matrix = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.col_ptr, None, &self.row_idx),
+            &self.values,
+        );
+        let regularization = LdltRegularization {
+            dynamic_regularization_signs: Some(&self.signs),
+            // Only the signs are checked: a pivot of the wrong sign (or zero) is counted. (Its
+            // replacement value does not matter: the factorization is then discarded.)
+            dynamic_regularization_delta: 1.0,
+            dynamic_regularization_epsilon: 0.0,
+        };
+        match simplicial::factorize_simplicial_numeric_ldlt(
+            &mut self.l_values,
+            matrix,
+            regularization,
+            &self.symbolic,
+            MemStack::new(&mut self.stack),
+        ) {
+            Ok(info) if info.dynamic_regularization_count == 0 => Inertia::Correct,
+            Ok(info) => Inertia::Wrong(info.dynamic_regularization_count),
+            Err(_) => Inertia::Wrong(self.n),
+        }
+    }
+
+    /// Solves with the last factorization, in place.
+    pub fn solve(&mut self, rhs: &mut [f64]) {
+        for (new, &old) in self.perm.iter().enumerate() {
+            self.work[new] = rhs[old];
+        }
+        let ldlt = simplicial::SimplicialLdltRef::new(&self.symbolic, &self.l_values);
+        let mut stack = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1));
+        ldlt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut self.work, self.n, 1),
+            Par::Seq,
+            MemStack::new(&mut stack),
+        );
+        for (new, &old) in self.perm.iter().enumerate() {
+            rhs[old] = self.work[new];
+        }
+    }
+}
+
+/// Upper-triangle CSC (sorted rows, duplicates merged) of `(row, col)` entries, and the
+/// position of each entry in it.
+fn compress(n: usize, entries: impl Iterator<Item = (usize, usize)>) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    let entries: Vec<(usize, usize)> = entries.collect();
+    let mut order: Vec<usize> = (0..entries.len()).collect();
+    order.sort_unstable_by_key(|&i| (entries[i].1, entries[i].0));
+    let mut col_ptr = vec![0usize; n + 1];
+    let mut row_idx = Vec::with_capacity(entries.len());
+    let mut position = vec![0usize; entries.len()];
+    let mut last: Option<(usize, usize)> = None;
+    for &i in &order {
+        let (r, c) = entries[i];
+        if last != Some((r, c)) {
+            row_idx.push(r);
+            col_ptr[c + 1] += 1;
+            last = Some((r, c));
+        }
+        position[i] = row_idx.len() - 1;
+    }
+    for c in 0..n {
+        col_ptr[c + 1] += col_ptr[c];
+    }
+    (col_ptr, row_idx, position)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_saddle_point_system_and_reports_its_inertia() {
+        // [[2, 1, 1], [1, 3, 0], [1, 0, -1]]: inertia (2, 1) with 2 leading positive rows.
+        let entries = [(0, 0), (0, 1), (1, 1), (0, 2), (2, 2), (0, 0)];
+        let mut factor = KktFactor::new(3, &entries, 2).unwrap();
+        assert_eq!(factor.factor(&[1.0, 1.0, 3.0, 1.0, -1.0, 1.0]), Inertia::Correct);
+        let mut x = [1.0, 2.0, 3.0];
+        factor.solve(&mut x);
+        let a = [[2.0, 1.0, 1.0], [1.0, 3.0, 0.0], [1.0, 0.0, -1.0]];
+        for (row, want) in a.iter().zip([1.0, 2.0, 3.0]) {
+            let got: f64 = row.iter().zip(&x).map(|(a, x)| a * x).sum();
+            assert!((got - want).abs() < 1e-12);
+        }
+        // The primal block indefinite: the inertia is wrong.
+        assert!(matches!(factor.factor(&[-1.0, 1.0, 3.0, 1.0, -1.0, -1.0]), Inertia::Wrong(_)));
+    }
+}

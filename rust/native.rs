@@ -1,0 +1,66 @@
+//! The native local solver: the simultaneous formulation (`simultaneous`) solved by the
+//! interior-point method (`interior`) from a decision vector, its end point scaled to its
+//! smallest feasible duration by the exact time scaling (`evaluate`), as every other local
+//! solver's is. No Python in the loop; the binding releases the GIL around it.
+
+use crate::evaluate::{Evaluator, Score};
+use crate::harmony::Control;
+use crate::interior::{self, Options, Status};
+use crate::problem::Problem;
+use crate::simultaneous::{BoundedNlp, SimultaneousNlp};
+
+/// Smallest interval, relative to the start's mean interval: where two knots merge the
+/// spline system is so ill-conditioned that the exact time scaling of the result misses
+/// (the IPOPT path's floor, measured there).
+pub const INTERVAL_FLOOR: f64 = 1e-3;
+
+/// The options the free-knot continuation's starts were measured with: the barrier starts
+/// at IPOPT's default and a start on a bound is pushed 1% inside. (A smaller first barrier
+/// parameter, 1e-3 with a push of 1e-6, reached worse local optima from the same starts at
+/// two and four free knots per interval; BENCHMARKS.md, "Native solver".)
+pub fn default_options() -> Options {
+    Options { tol: 1e-10, constraint_tol: 1e-10, max_iterations: 1000, mu_init: 0.1, bound_push: 1e-2 }
+}
+
+#[derive(Debug, Clone)]
+pub struct NativeRun {
+    /// The decision vector `[h; free]` reached, scaled to feasibility (the start where the
+    /// end point is not finite).
+    pub decision: Vec<f64>,
+    pub score: Score,
+    pub status: Status,
+    pub iterations: usize,
+}
+
+/// The local optimum near the decision vector `start` (`problem.n_variables()` long).
+pub fn solve(problem: &Problem, start: &[f64], options: &Options, control: &Control) -> NativeRun {
+    let mut evaluator = Evaluator::new(problem);
+    let n_intervals = problem.n_intervals();
+    let scaled = |z: &[f64], evaluator: &mut Evaluator| {
+        let (h, free) = z.split_at(n_intervals);
+        let score = evaluator.score(problem, h, free);
+        let mut out = z.to_vec();
+        for v in &mut out[..n_intervals] {
+            *v *= score.scale;
+        }
+        let score = evaluator.score(problem, &out[..n_intervals], &out[n_intervals..]);
+        (out, score)
+    };
+    let fallback = |status: Status, evaluator: &mut Evaluator| {
+        let (decision, score) = scaled(start, evaluator);
+        NativeRun { decision, score, status, iterations: 0 }
+    };
+    let mut nlp = SimultaneousNlp::new(problem);
+    let Some(x0) = nlp.start(start) else { return fallback(Status::InvalidStart, &mut evaluator) };
+    // The objective in units of its value at the start, so that it is of order one.
+    nlp.set_objective_unit(nlp.objective(&x0).max(f64::MIN_POSITIVE));
+    let mean = start[..n_intervals].iter().sum::<f64>() / n_intervals as f64;
+    let bounded = BoundedNlp { nlp: &nlp, interval_floor: INTERVAL_FLOOR * mean };
+    let solution = interior::solve(&bounded, &x0, options, control);
+    let end = &solution.x[..nlp.layout().n_decision()];
+    let (decision, score) = scaled(end, &mut evaluator);
+    if !score.total_time.is_finite() {
+        return fallback(solution.status, &mut evaluator);
+    }
+    NativeRun { decision, score, status: solution.status, iterations: solution.iterations }
+}
