@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 import hstraj
+from hstraj import _continuation
 from hstraj._ipopt import IpoptSolver
 
 REFERENCE = {0: 8.530954416844, 1: 7.874780, 2: 7.713157, 3: 7.670445, 4: 7.664579}
@@ -44,6 +45,11 @@ def paper_table(repeats: int) -> None:
             assert r.feasible, (e, method)
             gap = r.total_time / REFERENCE[e] - 1
             print(f"| {e} | {method} | {r.total_time:.7f} | {gap:+.1e} | {wall * 1e3:.0f} ms |")
+        if e:
+            walls = [native_path(problem) for _ in range(repeats)]
+            wall, r = statistics.median(w for w, _ in walls), walls[-1][1]
+            gap = r.total_time / REFERENCE[e] - 1
+            print(f"| {e} | hybrid, native at levels <= 2 | {r.total_time:.7f} | {gap:+.1e} | {wall * 1e3:.0f} ms |")
 
 
 def random_problem(seed: int, n_joints: int, n_points: int, free_knots: int) -> hstraj.Problem:
@@ -74,26 +80,40 @@ def random_restarts(problem: hstraj.Problem, starts: int, seed: int):
     return np.array(times), np.array(walls)
 
 
+def native_path(problem: hstraj.Problem):
+    """The default's free-knot continuation with the native solver at its first levels
+    (`_continuation.LOCAL_SOLVERS`), from the same start as the default (Harmony Search's
+    polished optimum without free knots): (wall time, result)."""
+
+    def solve():
+        base = hstraj.solve(problem.with_free_knots(0), method="hybrid")
+        return _continuation.continuation(problem, base, "hybrid", local="native")
+
+    return timed(solve, 1)
+
+
 def random_table(starts: int) -> None:
     print(
-        f"\n| joints | via-points | e | default (s) | default wall | best of {starts} starts (s) "
-        "| default's gap | multi-start at the default's time budget: gap |"
+        f"\n| joints | via-points | e | default (s) | default wall | native path (s) | native path wall "
+        f"| best of {starts} starts (s) | default's gap | multi-start at the default's time budget: gap |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     worst = 0.0
     shapes = [(1, 2), (3, 3), (7, 2), (2, 4), (6, 4), (4, 6), (7, 6), (2, 8), (6, 8)]
     for case, (joints, points) in enumerate(shapes):
         for e in (1, 2):
             problem = random_problem(2000 + case, joints, points, e)
             wall, r = timed(lambda problem=problem: hstraj.solve(problem), 1)
-            assert r.feasible
+            native_wall, native = native_path(problem)
+            assert r.feasible and native.feasible
             times, walls = random_restarts(problem, starts, seed=1000 + case)
-            best = min(times.min(), r.total_time)
+            best = min(times.min(), r.total_time, native.total_time)
             within = times[: max(1, int(np.searchsorted(np.cumsum(walls), wall, side="right")))]
             gap, budget_gap = r.total_time / best - 1, within.min() / best - 1
             worst = max(worst, gap)
             print(
-                f"| {joints} | {points} | {e} | {r.total_time:.6f} | {wall:.2f} s | {times.min():.6f} | {gap:.1e} "
+                f"| {joints} | {points} | {e} | {r.total_time:.6f} | {wall:.2f} s | {native.total_time:.6f} "
+                f"| {native_wall:.2f} s | {times.min():.6f} | {gap:.1e} "
                 f"| {budget_gap:.1e} ({len(within)} starts) |"
             )
     print(f"\nworst gap of the default to the best known: {worst:.1e}")

@@ -52,11 +52,20 @@ pub struct Options {
     pub mu_init: f64,
     /// How far a start on a bound is pushed inside (IPOPT's `bound_push`, `bound_frac`).
     pub bound_push: f64,
+    /// One line per iteration on stderr (for development).
+    pub print: bool,
 }
 
 impl Default for Options {
     fn default() -> Options {
-        Options { tol: 1e-10, constraint_tol: 1e-10, max_iterations: 1000, mu_init: 0.1, bound_push: 1e-2 }
+        Options {
+            tol: 1e-10,
+            constraint_tol: 1e-10,
+            max_iterations: 1000,
+            mu_init: 0.1,
+            bound_push: 1e-2,
+            print: false,
+        }
     }
 }
 
@@ -502,6 +511,13 @@ pub fn solve(nlp: &impl Nlp, x0: &[f64], options: &Options, control: &Control) -
         }
         if let Some((_, _, _, _, false)) = accepted {
             filter.push(((1.0 - GAMMA_THETA) * theta, phi - GAMMA_PHI * theta));
+        }
+        if options.print {
+            eprintln!(
+                "{iteration:4} f {:.10e} mu {mu:.1e} error {e0:.2e} violation {violation:.1e} delta_w {delta_w:.1e} alpha {:.2e}/{alpha_max:.2e}",
+                eval.objective,
+                accepted.as_ref().map_or(0.0, |a| a.0)
+            );
         }
         let Some((alpha, x_new, s_new, eval_new, _)) = accepted else {
             return finish(nlp, &w, p, Status::Stalled, iteration);

@@ -19,7 +19,7 @@ pub const INTERVAL_FLOOR: f64 = 1e-3;
 /// parameter, 1e-3 with a push of 1e-6, reached worse local optima from the same starts at
 /// two and four free knots per interval; BENCHMARKS.md, "Native solver".)
 pub fn default_options() -> Options {
-    Options { tol: 1e-10, constraint_tol: 1e-10, max_iterations: 1000, mu_init: 0.1, bound_push: 1e-2 }
+    Options { tol: 1e-10, constraint_tol: 1e-10, max_iterations: 150, mu_init: 0.1, bound_push: 1e-2, print: false }
 }
 
 #[derive(Debug, Clone)]
@@ -50,6 +50,10 @@ pub fn solve(problem: &Problem, start: &[f64], options: &Options, control: &Cont
         let (decision, score) = scaled(start, evaluator);
         NativeRun { decision, score, status, iterations: 0 }
     };
+    // Stopped before it began (a Ctrl-C during a portfolio): the start, at once.
+    if control.stop.load(std::sync::atomic::Ordering::Relaxed) {
+        return fallback(Status::Interrupted, &mut evaluator);
+    }
     let mut nlp = SimultaneousNlp::new(problem);
     let Some(x0) = nlp.start(start) else { return fallback(Status::InvalidStart, &mut evaluator) };
     // The objective in units of its value at the start, so that it is of order one.

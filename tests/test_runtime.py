@@ -27,19 +27,23 @@ LONG_SOLVE = textwrap.dedent(
 )
 
 
-@pytest.mark.parametrize("runs", [1, 2])
-def test_ctrl_c_stops_a_long_solve(runs):
-    child = subprocess.Popen(
-        [sys.executable, "-c", LONG_SOLVE.format(runs=runs)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
+def interrupted_output(code: str, delay: float):
+    """`(stdout, stderr)` of `code` run in a child Python sent SIGINT `delay` seconds after it
+    prints "started"; fails the test if the child does not end within 30 s of the signal."""
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert child.stdout.readline().strip() == "started"
-    time.sleep(0.3)  # inside the Rust loop by now
+    time.sleep(delay)
     child.send_signal(signal.SIGINT)
     try:
-        out, err = child.communicate(timeout=30)
+        return child.communicate(timeout=30)
     except subprocess.TimeoutExpired:
         child.kill()
-        pytest.fail("the solve did not stop on SIGINT")
+        pytest.fail("the child did not stop on SIGINT")
+
+
+@pytest.mark.parametrize("runs", [1, 2])
+def test_ctrl_c_stops_a_long_solve(runs):
+    out, err = interrupted_output(LONG_SOLVE.format(runs=runs), 0.3)  # inside the Rust loop by then
     # The exception carries the best point found: feasible, and better than the paper's.
     words = out.split()
     assert words[:3] == ["interrupted", "interrupted", "True"], out
@@ -211,3 +215,26 @@ def test_ctrl_c_in_the_hybrids_search_with_free_knots_gives_a_motion_of_the_call
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=60)
     assert out.split() == ["interrupted", "interrupted", "True", "True", "True"], (out, err[-500:])
+
+
+NATIVE_PORTFOLIO = textwrap.dedent(
+    """
+    import numpy as np, hstraj
+    from hstraj._continuation import random_starts
+    problem = hstraj.paper_problem().with_free_knots(4)
+    starts = np.array(random_starts(problem, 400))
+    print("started", flush=True)
+    runs = problem._core.native_solve(starts)
+    statuses = [status for _, status, _ in runs]
+    feasible = all(problem.evaluate(x[:problem.n_intervals], x[problem.n_intervals:].reshape(-1, 6)).feasible
+                   for x, _, _ in runs)
+    print(len(runs), statuses.count("interrupted") > 0, feasible, flush=True)
+    """
+)
+
+
+def test_ctrl_c_stops_a_native_portfolio_with_every_point_it_reached():
+    # 400 native solves at e = 4 take tens of seconds; a Ctrl-C stops them all at their next
+    # iteration, and every start has its (feasible) point in order.
+    out, err = interrupted_output(NATIVE_PORTFOLIO, 0.5)
+    assert out.split() == ["400", "True", "True"], (out, err[-500:])

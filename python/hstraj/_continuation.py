@@ -153,11 +153,66 @@ def interrupted_as(
     return interrupted
 
 
-def continuation(problem: Problem, base: Result, method: str) -> Result:
-    """The free-knot `problem` solved level by level from `base`, a result of the same
-    via-points and limits without free knots, with IPOPT at every level; the last level's
-    best as a `Result` of `problem` under `method`'s name."""
+#: The local solvers of a level: "ipopt" (IPOPT from every start, the default) or "native"
+#: (the core's interior-point method from every start at once, in parallel on every core,
+#: then IPOPT from the starts where it did not converge; at levels beyond `NATIVE_UP_TO`
+#: IPOPT alone). The native path is not the default yet: measured side by side
+#: (BENCHMARKS.md, "Native solver") it reached the same optima on the paper's problem,
+#: 1.3 to 1.7 times faster, but on 2 of 18 random problems it ended above the IPOPT path
+#: (by 7.5e-4 and 4.8e-6), and the issue's rule is to match it on every benchmark case.
+LOCAL_SOLVERS = ("ipopt", "native")
+
+
+def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[Result]:
+    """The level's local solves from `starts`. The native method's end points are results;
+    the starts it did not converge from go to IPOPT too. A Ctrl-C during the native solves
+    raises `KeyboardInterrupt` with the best point they reached."""
     from ._ipopt import IpoptSolver
+
+    if local == "ipopt":
+        solver = IpoptSolver(level)
+        return [solver.solve(z) for z in starts]
+    began = time.perf_counter()
+    runs = level._core.native_solve(np.array(starts))
+    wall_time = time.perf_counter() - began
+    results = [
+        Result(
+            level,
+            x,
+            method="native",
+            status=Status.CONVERGED if status == "converged" else Status.STOPPED,
+            message=f"native interior point: {status}",
+            nit=iterations,
+            nfev=iterations,
+            wall_time=wall_time / len(starts),
+        )
+        for x, status, iterations in runs
+    ]
+    if any(status == "interrupted" for _, status, _ in runs):
+        interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best point so far is in .result")
+        interrupted.result = best_of(results)  # type: ignore[attr-defined]
+        raise interrupted
+    unconverged = [z for z, (_, status, _) in zip(starts, runs) if status != "converged"]
+    if unconverged:
+        solver = IpoptSolver(level)
+        results += [solver.solve(z) for z in unconverged]
+    return results
+
+
+#: With `local="native"`, levels up to this many free knots per interval use the native
+#: method; deeper ones IPOPT.
+#: From the paper's continuation starts with 3 and 4 free knots per interval the native
+#: method ended above IPOPT's optimum (7.672459 against 7.670445 at e = 3) or did not
+#: converge in 150 iterations (e = 4: the optimum has intervals at the floor, where the
+#: spline system is nearly singular); at 1 and 2 it reached the reference optima, the one at
+#: e = 2 from a start where IPOPT did not (BENCHMARKS.md, "Native solver").
+NATIVE_UP_TO = 2
+
+
+def continuation(problem: Problem, base: Result, method: str, local: str = "ipopt") -> Result:
+    """The free-knot `problem` solved level by level from `base`, a result of the same
+    via-points and limits without free knots, with the `local` solvers at every level (see
+    `LOCAL_SOLVERS`); the last level's best as a `Result` of `problem` under `method`'s name."""
     from ._sqp import naive_start
 
     began = time.perf_counter()
@@ -165,11 +220,11 @@ def continuation(problem: Problem, base: Result, method: str) -> Result:
     try:
         for counts in levels(problem.free_knots):
             level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
-            solver = IpoptSolver(level)
             starts = [naive_start(level)] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
             if level is problem and max(counts) <= RANDOM_UP_TO:
                 starts += random_starts(level, RANDOM_STARTS)
-            results = [solver.solve(z) for z in starts]
+            level_local = local if max(counts) <= NATIVE_UP_TO else "ipopt"
+            results = _solve_level(level, starts, level_local)
             if not any(r.feasible for r in results):
                 results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
             nit += sum(r.nit for r in results)
@@ -195,5 +250,10 @@ def continuation(problem: Problem, base: Result, method: str) -> Result:
         seed=base.seed,
         wall_time=base.wall_time + time.perf_counter() - began,
         runs=base.runs,
-        settings={**base.settings, "start": "continuation", "continuation_total_times": record},
+        settings={
+            **base.settings,
+            "start": "continuation",
+            "continuation_total_times": record,
+            "local_solver": local,
+        },
     )

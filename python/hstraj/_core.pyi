@@ -268,3 +268,6 @@ class CoreProblem:
         progress: Optional[Callable[[int], object]] = None,
         starts: Optional[npt.NDArray[np.float64]] = None,
     ) -> list[SearchRun]: ...
+    def native_solve(
+        self, starts: npt.NDArray[np.float64], *, time_limit: Optional[float] = None
+    ) -> list[tuple[npt.NDArray[np.float64], str, int]]: ...

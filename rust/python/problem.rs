@@ -17,9 +17,10 @@ use super::trajectory::PyTrajectory;
 use crate::error::HstrajError;
 use crate::evaluate::Evaluator;
 use crate::harmony::Control;
+use crate::native;
 use crate::nlp::{constraint_count, NlpEvaluator};
 use crate::problem::{KnotKind, Objective, Problem};
-use crate::search::{harmony_search_runs_from, SearchResult};
+use crate::search::harmony_search_runs_from;
 use crate::trajectory::Trajectory;
 
 #[pyclass(module = "hstraj._core", name = "CoreProblem", frozen)]
@@ -64,8 +65,8 @@ impl CoreProblem {
     }
 }
 
-/// How the search thread ended, seen from the waiting thread.
-type Outcome = (std::result::Result<crate::Result<Vec<SearchResult>>, String>, Option<PyErr>);
+/// One native solve as Python sees it: the decision vector, the status, the iterations.
+type NativeRunTuple<'py> = (Bound<'py, PyArray1<f64>>, &'static str, usize);
 
 #[pymethods]
 impl CoreProblem {
@@ -325,43 +326,8 @@ impl CoreProblem {
         };
         let progress: Option<Py<PyAny>> = progress.map(Bound::unbind);
         let (harmony, constraints, runs) = (&config.core, config.constraints, config.runs);
-        // The search runs on a scoped thread without the GIL; this thread waits for it,
-        // waking every 20 ms to check for Ctrl-C (signals reach the main thread only) and
-        // to feed the progress callback.
-        let outcome: Outcome = py.detach(|| {
-            std::thread::scope(|scope| {
-                let (sender, receiver) = mpsc::channel();
-                let control = &control;
-                scope.spawn(move || {
-                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        harmony_search_runs_from(problem, harmony, constraints, runs, control, &starts)
-                    }));
-                    let _ = sender.send(result.map_err(|panic| panic_message(panic.as_ref())));
-                });
-                let mut python_error: Option<PyErr> = None;
-                loop {
-                    match receiver.recv_timeout(Duration::from_millis(20)) {
-                        Ok(result) => return (result, python_error),
-                        Err(mpsc::RecvTimeoutError::Disconnected) => {
-                            return (Err("the search thread ended without a result".into()), python_error)
-                        }
-                        Err(mpsc::RecvTimeoutError::Timeout) if python_error.is_none() => Python::attach(|py| {
-                            let checked = py.check_signals().and_then(|_| match &progress {
-                                Some(callback) => callback
-                                    .bind(py)
-                                    .call1((control.iterations_done.load(Ordering::Relaxed),))
-                                    .map(|_| ()),
-                                None => Ok(()),
-                            });
-                            if let Err(err) = checked {
-                                control.stop.store(true, Ordering::Relaxed);
-                                python_error = Some(err);
-                            }
-                        }),
-                        Err(mpsc::RecvTimeoutError::Timeout) => {}
-                    }
-                }
-            })
+        let outcome = run_detached(py, &control, progress.as_ref(), || {
+            harmony_search_runs_from(problem, harmony, constraints, runs, &control, &starts)
         });
         let results = match outcome {
             (Err(panic), _) => return Err(internal_error(&panic)),
@@ -376,6 +342,108 @@ impl CoreProblem {
         };
         results.into_iter().map(|run| PySearchRun::new(py, &self.problem, run)).collect()
     }
+
+    /// The native interior-point method (`native`) from every row of `starts` (decision
+    /// vectors), in parallel on every core, without the GIL. One `(decision, status,
+    /// iterations)` per start, in order: the end point scaled to its smallest feasible
+    /// duration, and why it ended ("converged", "max_iterations", "time_limit",
+    /// "interrupted", "stalled", "invalid_start"). On Ctrl-C every solve stops at its next
+    /// iteration with its point ("interrupted"; the caller raises `KeyboardInterrupt`).
+    #[pyo3(signature = (starts, *, time_limit=None))]
+    fn native_solve<'py>(
+        &self,
+        py: Python<'py>,
+        starts: PyReadonlyArray2<'py, f64>,
+        time_limit: Option<f64>,
+    ) -> PyResult<Vec<NativeRunTuple<'py>>> {
+        use rayon::prelude::*;
+        let control = Control::with_time_limit(time_limit).map_err(to_py)?;
+        let (rows, width) = (starts.shape()[0], starts.shape()[1]);
+        let values = starts
+            .as_slice()
+            .map_err(|_| wrong_type("starts", "starts must be a C-contiguous 2-D float64 array".into()))?;
+        if width != self.problem.n_variables() {
+            return Err(to_py(HstrajError::WrongLength {
+                quantity: "starts",
+                expected: self.problem.n_variables(),
+                hint: " (per row: the intervals, then the free positions)",
+                got: width,
+            }));
+        }
+        let n = self.problem.n_intervals();
+        let starts: Vec<&[f64]> = (0..rows).map(|r| &values[r * width..(r + 1) * width]).collect();
+        for z in &starts {
+            self.problem.check_intervals_named("starts", &z[..n]).map_err(to_py)?;
+            self.problem.check_free_positions(&z[n..]).map_err(to_py)?;
+        }
+        let (problem, options) = (&self.problem, native::default_options());
+        let outcome = run_detached(py, &control, None, || {
+            starts.par_iter().map(|z| native::solve(problem, z, &options, &control)).collect::<Vec<_>>()
+        });
+        let runs = match outcome {
+            (Err(panic), _) => return Err(internal_error(&panic)),
+            (Ok(_), Some(err)) if !err.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) => return Err(err),
+            (Ok(runs), _) => runs,
+        };
+        Ok(runs
+            .into_iter()
+            .map(|run| {
+                let status = match run.status {
+                    crate::interior::Status::Converged => "converged",
+                    crate::interior::Status::MaxIterations => "max_iterations",
+                    crate::interior::Status::TimeLimit => "time_limit",
+                    crate::interior::Status::Interrupted => "interrupted",
+                    crate::interior::Status::Stalled => "stalled",
+                    crate::interior::Status::InvalidStart => "invalid_start",
+                };
+                (PyArray1::from_vec(py, run.decision), status, run.iterations)
+            })
+            .collect())
+    }
+}
+
+/// Runs `work` on a scoped thread without the GIL. This thread waits for it, waking every
+/// 20 ms to check for Ctrl-C (signals reach the main thread only) and to feed `progress`
+/// the iterations done; a Python error there (Ctrl-C's `KeyboardInterrupt` among them) asks
+/// `work` to stop through `control`. Returns `work`'s result (or its panic's message) and
+/// that error.
+fn run_detached<T: Send>(
+    py: Python<'_>,
+    control: &Control,
+    progress: Option<&Py<PyAny>>,
+    work: impl FnOnce() -> T + Send,
+) -> (std::result::Result<T, String>, Option<PyErr>) {
+    py.detach(|| {
+        std::thread::scope(|scope| {
+            let (sender, receiver) = mpsc::channel();
+            scope.spawn(move || {
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));
+                let _ = sender.send(result.map_err(|panic| panic_message(panic.as_ref())));
+            });
+            let mut python_error: Option<PyErr> = None;
+            loop {
+                match receiver.recv_timeout(Duration::from_millis(20)) {
+                    Ok(result) => return (result, python_error),
+                    Err(mpsc::RecvTimeoutError::Disconnected) => {
+                        return (Err("the worker thread ended without a result".into()), python_error)
+                    }
+                    Err(mpsc::RecvTimeoutError::Timeout) if python_error.is_none() => Python::attach(|py| {
+                        let checked = py.check_signals().and_then(|_| match progress {
+                            Some(callback) => {
+                                callback.bind(py).call1((control.iterations_done.load(Ordering::Relaxed),)).map(|_| ())
+                            }
+                            None => Ok(()),
+                        });
+                        if let Err(err) = checked {
+                            control.stop.store(true, Ordering::Relaxed);
+                            python_error = Some(err);
+                        }
+                    }),
+                    Err(mpsc::RecvTimeoutError::Timeout) => {}
+                }
+            }
+        })
+    })
 }
 
 fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
