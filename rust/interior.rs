@@ -73,6 +73,9 @@ impl Default for Options {
 pub enum Status {
     /// The KKT error is within `tol` and the constraints within `constraint_tol`.
     Converged,
+    /// `ACCEPTABLE_ITERATIONS` iterations in a row within `ACCEPTABLE_TOL` (IPOPT's
+    /// "Solved_To_Acceptable_Level"): where rounding keeps the error from the tolerance.
+    Acceptable,
     MaxIterations,
     TimeLimit,
     Interrupted,
@@ -105,7 +108,12 @@ const S_MAX: f64 = 100.0;
 const DELTA_W_FIRST: f64 = 1e-4;
 const DELTA_W_MIN: f64 = 1e-20;
 const DELTA_W_MAX: f64 = 1e40;
-const DELTA_C: f64 = 1e-10;
+/// The constraint rows' regularization (IPOPT's delta_c, applied always here: the LDL^T has
+/// no pivoting, and rows of the certificates become dependent where a limit is active).
+/// Measured on the paper's continuation start at e = 4: 1e-10 never converged; 1e-8 reached
+/// the reference optimum (acceptable, 127 iterations); IPOPT's `1e-8 mu^(1/4)` ended at
+/// another local optimum, 5.7e-4 above it.
+const DELTA_C: f64 = 1e-8;
 const ARMIJO: f64 = 1e-4;
 const GAMMA_THETA: f64 = 1e-5;
 const GAMMA_PHI: f64 = 1e-8;
@@ -115,6 +123,10 @@ const S_THETA: f64 = 1.1;
 const S_PHI: f64 = 2.3;
 const MIN_STEP: f64 = 1e-14;
 const MULTIPLIER_INIT_MAX: f64 = 1e3;
+/// IPOPT's acceptable_tol and acceptable_iter (its acceptable_constr_viol_tol is 1e-2; here
+/// the constraints too must hold to the same 1e-6).
+const ACCEPTABLE_TOL: f64 = 1e-6;
+const ACCEPTABLE_ITERATIONS: usize = 15;
 
 /// Row kinds: an equality (no slack) or an inequality with a slack in `[gl, gu]`.
 #[derive(Debug, Clone, Copy)]
@@ -292,6 +304,7 @@ pub fn solve(nlp: &impl Nlp, x0: &[f64], options: &Options, control: &Control) -
     let theta_start = infeasibility_l1(&w, &p.s, &eval.g);
     let mut filter: Vec<(f64, f64)> = Vec::new();
     let mut filter_mu = mu;
+    let mut acceptable_run = 0usize;
     let mut delta_w_last = 0.0;
     let (mut rhs, mut step) = (vec![0.0; n + m], vec![0.0; n + m]);
     for iteration in 0..options.max_iterations {
@@ -309,6 +322,10 @@ pub fn solve(nlp: &impl Nlp, x0: &[f64], options: &Options, control: &Control) -
         let (e0, violation) = error(0.0, &jty);
         if e0 <= options.tol && violation <= options.constraint_tol {
             return finish(nlp, &w, p, Status::Converged, iteration);
+        }
+        acceptable_run = if e0 <= ACCEPTABLE_TOL && violation <= ACCEPTABLE_TOL { acceptable_run + 1 } else { 0 };
+        if acceptable_run >= ACCEPTABLE_ITERATIONS {
+            return finish(nlp, &w, p, Status::Acceptable, iteration);
         }
         while mu > options.tol / 10.0 && error(mu, &jty).0 <= KAPPA_EPSILON * mu {
             mu = (options.tol / 10.0).max((KAPPA_MU * mu).min(mu.powf(THETA_MU)));
@@ -347,7 +364,7 @@ pub fn solve(nlp: &impl Nlp, x0: &[f64], options: &Options, control: &Control) -
         let mut delta_w = 0.0;
         let mut factored = false;
         for _ in 0..60 {
-            fill_kkt(&mut w, &sigma_x, &sigma_s, delta_w);
+            fill_kkt(&mut w, &sigma_x, &sigma_s, delta_w, DELTA_C);
             if w.kkt.factor(&w.kkt_values) == Inertia::Correct {
                 factored = true;
                 break;
@@ -610,7 +627,7 @@ fn least_squares_multipliers(nlp: &impl Nlp, w: &mut Workspace, p: &mut Point) {
     let saved = std::mem::replace(&mut w.hess, zeros);
     let ones = vec![1.0; n];
     let slack = vec![1.0; m];
-    fill_kkt(w, &ones, &slack, 0.0);
+    fill_kkt(w, &ones, &slack, 0.0, DELTA_C);
     w.hess = saved;
     // fill_kkt puts -(1/sigma + delta_c) on slack rows: with sigma = 1 that is the -E E^T
     // block (and -delta_c on equality rows).
@@ -634,7 +651,7 @@ fn least_squares_multipliers(nlp: &impl Nlp, w: &mut Workspace, p: &mut Point) {
 }
 
 /// The KKT matrix's input values at this iterate and primal regularization.
-fn fill_kkt(w: &mut Workspace, sigma_x: &[f64], sigma_s: &[f64], delta_w: f64) {
+fn fill_kkt(w: &mut Workspace, sigma_x: &[f64], sigma_s: &[f64], delta_w: f64, delta_c: f64) {
     let (n, nh, nj) = (w.n, w.hess.len(), w.jac.len());
     w.kkt_values[..nh].copy_from_slice(&w.hess);
     w.kkt_values[nh..nh + nj].copy_from_slice(&w.jac);
@@ -644,8 +661,8 @@ fn fill_kkt(w: &mut Workspace, sigma_x: &[f64], sigma_s: &[f64], delta_w: f64) {
     }
     for (r, row) in w.rows.iter().enumerate() {
         diagonal[n + r] = match row {
-            Row::Equality(_) => -DELTA_C,
-            Row::Inequality => -(1.0 / (sigma_s[r] + delta_w) + DELTA_C),
+            Row::Equality(_) => -delta_c,
+            Row::Inequality => -(1.0 / (sigma_s[r] + delta_w) + delta_c),
         };
     }
 }

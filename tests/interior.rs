@@ -179,21 +179,22 @@ fn assert_feasible_densely(problem: &hstraj::Problem, decision: &[f64]) {
 #[test]
 fn from_the_paper_continuation_starts_it_reaches_the_reference_optima() {
     // Reference optima of shared/spec/problem.md (IPOPT from many starts). From these starts
-    // IPOPT itself reached 7.874780 (e = 1), 7.717532 (e = 2, above the reference) and
-    // 7.670445 (e = 3).
-    let reference = [7.874780, 7.713157, 7.670445];
-    for (e, ipopt, start) in continuation_starts().into_iter().take(3) {
+    // IPOPT itself reached 7.874780 (e = 1), 7.717532 (e = 2, above the reference), 7.670445
+    // (e = 3) and 7.664579 (e = 4).
+    let reference = [7.874780, 7.713157, 7.670445, 7.664579];
+    for (e, ipopt, start) in continuation_starts() {
         let problem = paper_problem().with_free_knots(&[e, e, e]).unwrap();
         let run = native::solve(&problem, &start, &native::default_options(), &Control::default());
-        assert_eq!(run.status, Status::Converged, "e = {e}");
+        assert!(matches!(run.status, Status::Converged | Status::Acceptable), "e = {e}: {:?}", run.status);
         assert_feasible_densely(&problem, &run.decision);
         let total = run.score.total_time;
         let best = reference[e - 1];
-        // Never worse than its start; at e = 1 and 2 the reference optimum (at e = 2 IPOPT's
-        // end point from the same start is 5.7e-4 above it); at e = 3 within 3e-4.
+        // Never worse than its start; at e = 1, 2 and 4 the reference optimum (at e = 2 IPOPT's
+        // end point from the same start is 5.7e-4 above it); at e = 3 within 3e-4 (another
+        // local optimum).
         let start_time: f64 = start[..problem.n_intervals()].iter().sum();
         assert!(total <= start_time * (1.0 + 1e-12), "e = {e}: {total} above the start {start_time}");
-        let allowed = if e <= 2 { 1e-6 } else { 3e-4 };
+        let allowed = if e == 3 { 3e-4 } else { 1e-6 };
         assert!(
             total <= best * (1.0 + allowed) + 1e-6,
             "e = {e}: {total} against the reference {best} (IPOPT {ipopt})"

@@ -163,6 +163,11 @@ def interrupted_as(
 LOCAL_SOLVERS = ("ipopt", "native")
 
 
+#: The native method's statuses of an end point at a local optimum ("acceptable": IPOPT's
+#: "Solved_To_Acceptable_Level", where rounding keeps the error just above the tolerance).
+NATIVE_CONVERGED = ("converged", "acceptable")
+
+
 def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[Result]:
     """The level's local solves from `starts`. The native method's end points are results;
     the starts it did not converge from go to IPOPT too. A Ctrl-C during the native solves
@@ -180,7 +185,7 @@ def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[R
             level,
             x,
             method="native",
-            status=Status.CONVERGED if status == "converged" else Status.STOPPED,
+            status=Status.CONVERGED if status in NATIVE_CONVERGED else Status.STOPPED,
             message=f"native interior point: {status}",
             nit=iterations,
             nfev=iterations,
@@ -192,7 +197,7 @@ def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[R
         interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best point so far is in .result")
         interrupted.result = best_of(results)  # type: ignore[attr-defined]
         raise interrupted
-    unconverged = [z for z, (_, status, _) in zip(starts, runs) if status != "converged"]
+    unconverged = [z for z, (_, status, _) in zip(starts, runs) if status not in NATIVE_CONVERGED]
     if unconverged:
         solver = IpoptSolver(level)
         results += [solver.solve(z) for z in unconverged]

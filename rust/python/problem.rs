@@ -346,7 +346,7 @@ impl CoreProblem {
     /// The native interior-point method (`native`) from every row of `starts` (decision
     /// vectors), in parallel on every core, without the GIL. One `(decision, status,
     /// iterations)` per start, in order: the end point scaled to its smallest feasible
-    /// duration, and why it ended ("converged", "max_iterations", "time_limit",
+    /// duration, and why it ended ("converged", "acceptable", "max_iterations", "time_limit",
     /// "interrupted", "stalled", "invalid_start"). On Ctrl-C every solve stops at its next
     /// iteration with its point ("interrupted"; the caller raises `KeyboardInterrupt`).
     #[pyo3(signature = (starts, *, time_limit=None))]
@@ -390,6 +390,7 @@ impl CoreProblem {
             .map(|run| {
                 let status = match run.status {
                     crate::interior::Status::Converged => "converged",
+                    crate::interior::Status::Acceptable => "acceptable",
                     crate::interior::Status::MaxIterations => "max_iterations",
                     crate::interior::Status::TimeLimit => "time_limit",
                     crate::interior::Status::Interrupted => "interrupted",
