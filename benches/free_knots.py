@@ -49,7 +49,7 @@ def paper_table(repeats: int) -> None:
             walls = [native_path(problem) for _ in range(repeats)]
             wall, r = statistics.median(w for w, _ in walls), walls[-1][1]
             gap = r.total_time / REFERENCE[e] - 1
-            print(f"| {e} | hybrid, native at levels <= 2 | {r.total_time:.7f} | {gap:+.1e} | {wall * 1e3:.0f} ms |")
+            print(f"| {e} | hybrid, native path | {r.total_time:.7f} | {gap:+.1e} | {wall * 1e3:.0f} ms |")
 
 
 def random_problem(seed: int, n_joints: int, n_points: int, free_knots: int) -> hstraj.Problem:

@@ -155,11 +155,12 @@ def interrupted_as(
 
 #: The local solvers of a level: "ipopt" (IPOPT from every start, the default) or "native"
 #: (the core's interior-point method from every start at once, in parallel on every core,
-#: then IPOPT from the starts where it did not converge; at levels beyond `NATIVE_UP_TO`
-#: IPOPT alone). The native path is not the default yet: measured side by side
-#: (BENCHMARKS.md, "Native solver") it reached the same optima on the paper's problem,
-#: 1.3 to 1.7 times faster, but on 2 of 18 random problems it ended above the IPOPT path
-#: (by 7.5e-4 and 4.8e-6), and the issue's rule is to match it on every benchmark case.
+#: then IPOPT from the starts where it did not converge, and at the last level
+#: `NATIVE_RANDOM_STARTS` more, native only). The native path is not the default yet:
+#: measured side by side (BENCHMARKS.md, "Native solver") it reached the same optima on the
+#: paper's problem, 1.2 to 1.8 times faster at e = 1, 3 and 4, and beat the IPOPT path by
+#: 3.5e-3 on one random problem, but on another it ended 7.5e-4 above it, and the rule is to
+#: match it on every benchmark case first.
 LOCAL_SOLVERS = ("ipopt", "native")
 
 
@@ -204,14 +205,21 @@ def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[R
     return results
 
 
-#: With `local="native"`, levels up to this many free knots per interval use the native
-#: method; deeper ones IPOPT.
-#: From the paper's continuation starts with 3 and 4 free knots per interval the native
-#: method ended above IPOPT's optimum (7.672459 against 7.670445 at e = 3) or did not
-#: converge in 150 iterations (e = 4: the optimum has intervals at the floor, where the
-#: spline system is nearly singular); at 1 and 2 it reached the reference optima, the one at
-#: e = 2 from a start where IPOPT did not (BENCHMARKS.md, "Native solver").
-NATIVE_UP_TO = 2
+#: Random starts the native path adds at the last level: extra chances at a better local
+#: optimum, solved by the native method alone (where it does not converge no IPOPT follows).
+NATIVE_RANDOM_STARTS = 32
+
+
+def _native_only(level: Problem, starts: List[np.ndarray]) -> List[Result]:
+    """The native method's converged end points from `starts`."""
+    runs = level._core.native_solve(np.array(starts))
+    if any(status == "interrupted" for _, status, _ in runs):
+        raise KeyboardInterrupt("hstraj.solve interrupted")
+    return [
+        Result(level, x, method="native", status=Status.CONVERGED, message=f"native interior point: {status}", nit=it)
+        for x, status, it in runs
+        if status in NATIVE_CONVERGED
+    ]
 
 
 def continuation(problem: Problem, base: Result, method: str, local: str = "ipopt") -> Result:
@@ -228,8 +236,9 @@ def continuation(problem: Problem, base: Result, method: str, local: str = "ipop
             starts = [naive_start(level)] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
             if level is problem and max(counts) <= RANDOM_UP_TO:
                 starts += random_starts(level, RANDOM_STARTS)
-            level_local = local if max(counts) <= NATIVE_UP_TO else "ipopt"
-            results = _solve_level(level, starts, level_local)
+            results = _solve_level(level, starts, local)
+            if local == "native" and level is problem:
+                results += _native_only(level, random_starts(level, NATIVE_RANDOM_STARTS, seed=1))
             if not any(r.feasible for r in results):
                 results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
             nit += sum(r.nit for r in results)
