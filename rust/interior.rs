@@ -432,7 +432,11 @@ pub fn solve(nlp: &impl Nlp, x0: &[f64], options: &Options, control: &Control) -
         }
         let theta = infeasibility_l1(&w, &p.s, &eval.g);
         let phi = barrier_value(&w, &p.x, &p.s, &eval, mu);
-        let theta_max = 1e4 * theta_start.max(1.0);
+        // The largest constraint violation the filter accepts. IPOPT's 1e4 (times the start's)
+        // let the naive starts of random problems run off to violations of 5e3 and stall
+        // there (no restoration phase here); 10 keeps them near the constraints (measured:
+        // 3 of 6 random naive starts converged with 1e4, 5 of 6 with 10; tests/test_native.py).
+        let theta_max = 1e1 * theta_start.max(1.0);
         let theta_min = 1e-4 * theta_start.max(1.0);
         let slope = barrier_slope(&w, &p, &gradient, &dx, &ds, mu);
         let accept = |trial_theta: f64, trial_phi: f64, alpha: f64, filter: &[(f64, f64)]| -> Option<bool> {

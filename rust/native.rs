@@ -63,8 +63,14 @@ pub fn solve(problem: &Problem, start: &[f64], options: &Options, control: &Cont
     let solution = interior::solve(&bounded, &x0, options, control);
     let end = &solution.x[..nlp.layout().n_decision()];
     let (decision, score) = scaled(end, &mut evaluator);
-    if !score.total_time.is_finite() {
-        return fallback(solution.status, &mut evaluator);
+    let run = NativeRun { decision, score, status: solution.status, iterations: solution.iterations };
+    // Never worse than the start (a solve that did not converge can end anywhere): the
+    // start, rescaled, where it ranks better (less violation, then the shorter).
+    let start_run = fallback(solution.status, &mut evaluator);
+    let key =
+        |s: &Score| (if s.violation > crate::evaluate::FEASIBILITY_TOLERANCE { s.violation } else { 0.0 }, s.objective);
+    if !run.score.total_time.is_finite() || key(&start_run.score) < key(&run.score) {
+        return NativeRun { iterations: solution.iterations, ..start_run };
     }
-    NativeRun { decision, score, status: solution.status, iterations: solution.iterations }
+    run
 }

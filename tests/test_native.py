@@ -1,0 +1,102 @@
+"""The core's native interior-point method (`CoreProblem.native_solve`) through Python: its
+end points are feasible under dense sampling, each solver's optimum is a fixed point of the
+other (IPOPT and the native method from each other's end point find nothing better), the
+continuation on it reaches the paper's reference optima, and bad starts are refused."""
+
+import numpy as np
+import pytest
+from conftest import assert_respects_limits_densely, random_problem
+
+import hstraj
+from hstraj._continuation import continuation
+from hstraj._ipopt import IpoptSolver
+from hstraj._result import Result
+from hstraj._sqp import naive_start
+
+
+def native(problem, z):
+    x, status, iterations = problem._core.native_solve(np.array([z]))[0]
+    return Result(problem, x, method="native", status="converged"), status, iterations
+
+
+def with_limits(problem, margin):
+    w = problem.waypoints
+    return hstraj.Problem(
+        w,
+        problem.max_velocity,
+        problem.max_acceleration,
+        problem.max_jerk,
+        min_position=w.min(axis=0) - margin,
+        max_position=w.max(axis=0) + margin,
+        free_knots=problem.free_knots,
+    )
+
+
+CASES = [
+    random_problem(41, 2, 3),
+    random_problem(42, 3, 5),
+    random_problem(43, 1, 4).with_free_knots(1),
+    random_problem(44, 3, 3).with_free_knots(2),
+    with_limits(random_problem(45, 2, 4), 3.0),
+    with_limits(random_problem(46, 3, 3).with_free_knots(1), 5.0),
+]
+
+
+#: Cases the native method does not converge on from the naive start yet (it crawls along
+#: the constraints; IPOPT's restoration phase is what it lacks): its motion there must still
+#: be feasible and no longer than the start's.
+NOT_CONVERGING = {2}
+
+
+@pytest.mark.parametrize("case", range(len(CASES)))
+def test_native_and_ipopt_agree(case):
+    problem = CASES[case]
+    start = naive_start(problem)
+    mine, status, _ = native(problem, start)
+    assert mine.feasible
+    assert_respects_limits_densely(mine)
+    # Never slower than the start.
+    assert mine.total_time <= hstraj.Result(problem, start, method="sqp", status="stopped").total_time * (1 + 1e-12)
+    if case in NOT_CONVERGING:
+        assert status == "max_iterations"
+        return
+    assert status in ("converged", "acceptable"), status
+    ipopt = IpoptSolver(problem)
+    theirs = ipopt.solve(start)
+    # Each end point is a local optimum for the other solver: from it the other finds no
+    # feasible motion shorter by more than 1e-6.
+    again = ipopt.solve(mine.x)
+    if again.feasible:
+        assert again.total_time >= mine.total_time * (1 - 1e-6), (again.total_time, mine.total_time)
+    if theirs.feasible:
+        back, _, _ = native(problem, theirs.x)
+        assert back.feasible
+        assert back.total_time >= theirs.total_time * (1 - 1e-6) or theirs.total_time > mine.total_time
+        assert back.total_time <= theirs.total_time * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("e, reference", [(1, 7.874780), (2, 7.713157)])
+def test_the_continuation_on_the_native_method_reaches_the_reference_optima(e, reference):
+    problem = hstraj.paper_problem().with_free_knots(e)
+    base = hstraj.solve(hstraj.paper_problem(), method="sqp")
+    r = continuation(problem, base, "hybrid", local="native")
+    assert r.feasible and r.settings["local_solver"] == "native"
+    assert r.total_time == pytest.approx(reference, rel=1e-6)
+    assert_respects_limits_densely(r)
+
+
+def test_bad_starts_are_refused():
+    p = hstraj.paper_problem().with_free_knots(1)
+    core = p._core
+    good = naive_start(p)
+    with pytest.raises(hstraj.InvalidArgumentError, match="starts must have length"):
+        core.native_solve(np.array([good[:-1]]))
+    bad = good.copy()
+    bad[0] = -1.0
+    with pytest.raises(hstraj.InvalidArgumentError, match="starts"):
+        core.native_solve(np.array([bad]))
+    bad = good.copy()
+    bad[-1] = np.nan
+    with pytest.raises(hstraj.InvalidArgumentError):
+        core.native_solve(np.array([bad]))
+    assert core.native_solve(np.zeros((0, p.n_variables))) == []
