@@ -158,9 +158,9 @@ def interrupted_as(
 #: then IPOPT from the starts where it did not converge, and at the last level
 #: `NATIVE_RANDOM_STARTS` more, native only). The native path is not the default yet:
 #: measured side by side (BENCHMARKS.md, "Native solver") it reached the same optima on the
-#: paper's problem, 1.2 to 1.8 times faster at e = 1, 3 and 4, and beat the IPOPT path by
-#: 3.5e-3 on one random problem, but on another it ended 7.5e-4 above it, and the rule is to
-#: match it on every benchmark case first.
+#: paper's problem, 1.5 to 2.5 times faster, and beat the IPOPT path by 3.5e-3 on one random
+#: problem, but on two others it ended 7.5e-4 above it, and the rule is to match it on every
+#: benchmark case first.
 LOCAL_SOLVERS = ("ipopt", "native")
 
 
