@@ -5,9 +5,9 @@ continuation on it reaches the paper's reference optima, and bad starts are refu
 
 import numpy as np
 import pytest
-from conftest import assert_respects_limits_densely, random_problem
 
 import hstraj
+from conftest import assert_respects_limits_densely, random_problem
 from hstraj._continuation import continuation
 from hstraj._ipopt import IpoptSolver
 from hstraj._result import Result
