@@ -12,11 +12,22 @@ use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 pub struct Hyper<const D: usize> {
     pub value: f64,
     pub gradient: [f64; D],
-    /// Symmetric, stored in full.
+    /// Symmetric: only the lower triangle (`hessian[i][j]`, `j <= i`) is kept (the upper is
+    /// not computed, which halves the cost); read it with `second`.
     pub hessian: [[f64; D]; D],
 }
 
 impl<const D: usize> Hyper<D> {
+    /// The second derivative with respect to local variables `i` and `j`, in either order.
+    #[inline]
+    pub fn second(&self, i: usize, j: usize) -> f64 {
+        if j <= i {
+            self.hessian[i][j]
+        } else {
+            self.hessian[j][i]
+        }
+    }
+
     /// Local variable `index` at `value`: gradient the unit vector, Hessian zero.
     pub fn variable(value: f64, index: usize) -> Hyper<D> {
         let mut out = Hyper::from(value);
@@ -30,7 +41,7 @@ impl<const D: usize> Hyper<D> {
         let mut out = Hyper::from(g);
         for i in 0..D {
             out.gradient[i] = dg * self.gradient[i];
-            for j in 0..D {
+            for j in 0..=i {
                 out.hessian[i][j] = dg * self.hessian[i][j] + ddg * self.gradient[i] * self.gradient[j];
             }
         }
@@ -71,7 +82,7 @@ impl<const D: usize> AddAssign for Hyper<D> {
         self.value += o.value;
         for i in 0..D {
             self.gradient[i] += o.gradient[i];
-            for j in 0..D {
+            for j in 0..=i {
                 self.hessian[i][j] += o.hessian[i][j];
             }
         }
@@ -93,7 +104,7 @@ impl<const D: usize> Neg for Hyper<D> {
         self.value = -self.value;
         for i in 0..D {
             self.gradient[i] = -self.gradient[i];
-            for j in 0..D {
+            for j in 0..=i {
                 self.hessian[i][j] = -self.hessian[i][j];
             }
         }
@@ -108,7 +119,7 @@ impl<const D: usize> Mul for Hyper<D> {
         let mut out = Hyper::from(self.value * o.value);
         for i in 0..D {
             out.gradient[i] = self.value * o.gradient[i] + o.value * self.gradient[i];
-            for j in 0..D {
+            for j in 0..=i {
                 out.hessian[i][j] = self.value * o.hessian[i][j]
                     + o.value * self.hessian[i][j]
                     + self.gradient[i] * o.gradient[j]
@@ -167,10 +178,10 @@ mod tests {
             (f.value, value),
             (f.gradient[0], fx),
             (f.gradient[1], fy),
-            (f.hessian[0][0], fxx),
-            (f.hessian[1][1], fyy),
-            (f.hessian[0][1], fxy),
-            (f.hessian[1][0], fxy),
+            (f.second(0, 0), fxx),
+            (f.second(1, 1), fyy),
+            (f.second(0, 1), fxy),
+            (f.second(1, 0), fxy),
         ] {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }

@@ -290,13 +290,13 @@ impl SimultaneousNlp {
                     for p in 0..element.vars.len() {
                         jac[o][p] |= value.gradient[p] != 0.0;
                         for r in 0..element.vars.len() {
-                            hes[p][r] |= value.hessian[p][r] != 0.0;
+                            hes[p][r] |= value.second(p, r) != 0.0;
                         }
                     }
                 }
                 for p in 0..element.vars.len() {
                     for r in 0..element.vars.len() {
-                        hes[p][r] |= objective.hessian[p][r] != 0.0;
+                        hes[p][r] |= objective.second(p, r) != 0.0;
                     }
                 }
             }
@@ -400,9 +400,9 @@ impl SimultaneousNlp {
         gradient.fill(0.0);
         gradient[..l.n_intervals].fill(o.time_weight * l.n_joints as f64 / self.objective_unit);
         if !o.is_minimum_time() {
-            let mut out = [H::from(0.0); MAX_OUT];
+            let mut out = [G::from(0.0); MAX_OUT];
             for element in self.elements.iter().filter(|e| matches!(e.kind, Kind::Interval)) {
-                let local = self.seed(element, x);
+                let local: Vec<G> = element.vars.iter().enumerate().map(|(p, &g)| G::variable(x[g], p)).collect();
                 let value = self.element_outputs(element, &local, &mut out);
                 for (p, &g) in element.vars.iter().enumerate() {
                     gradient[g] += value.gradient[p] / self.objective_unit;
@@ -444,23 +444,41 @@ impl SimultaneousNlp {
     /// in the order of `hessian_structure`.
     pub fn hessian_values(&self, x: &[f64], obj_factor: f64, lambda: &[f64], values: &mut [f64]) {
         values.fill(0.0);
-        let mut out = [H::from(0.0); MAX_OUT];
         let objective_weight = obj_factor / self.objective_unit;
         for element in &self.elements {
-            let local = self.seed(element, x);
-            let objective = self.element_outputs(element, &local, &mut out);
-            for &(p, r, slot) in &element.hessian {
-                let mut sum = objective_weight * objective.hessian[p][r];
-                for (o, value) in out.iter().enumerate().take(element.n_out) {
-                    sum += lambda[element.row + o] * value.hessian[p][r];
-                }
-                values[slot] += sum;
+            // Second-order forward mode costs the square of the number of local variables:
+            // each element is differentiated over as many as it has.
+            match element.vars.len() {
+                0..=4 => self.add_element_hessian::<4>(element, x, objective_weight, lambda, values),
+                5 => self.add_element_hessian::<5>(element, x, objective_weight, lambda, values),
+                6 => self.add_element_hessian::<6>(element, x, objective_weight, lambda, values),
+                7 => self.add_element_hessian::<7>(element, x, objective_weight, lambda, values),
+                _ => self.add_element_hessian::<MAX_LOCAL>(element, x, objective_weight, lambda, values),
             }
         }
     }
 
-    fn seed(&self, element: &Element, x: &[f64]) -> Vec<H> {
-        element.vars.iter().enumerate().map(|(p, &g)| H::variable(x[g], p)).collect()
+    fn add_element_hessian<const D: usize>(
+        &self,
+        element: &Element,
+        x: &[f64],
+        objective_weight: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+    ) {
+        let mut local = [Hyper::<D>::from(0.0); D];
+        for (p, &g) in element.vars.iter().enumerate() {
+            local[p] = Hyper::variable(x[g], p);
+        }
+        let mut out = [Hyper::<D>::from(0.0); MAX_OUT];
+        let objective = self.element_outputs(element, &local[..element.vars.len()], &mut out);
+        for &(p, r, slot) in &element.hessian {
+            let mut sum = objective_weight * objective.second(p, r);
+            for (o, value) in out.iter().enumerate().take(element.n_out) {
+                sum += lambda[element.row + o] * value.second(p, r);
+            }
+            values[slot] += sum;
+        }
     }
 
     /// The element's constraint outputs into `out`, and its share of the objective (before
