@@ -169,36 +169,47 @@ LOCAL_SOLVERS = ("ipopt", "native")
 NATIVE_CONVERGED = ("converged", "acceptable")
 
 
-def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[Result]:
-    """The level's local solves from `starts`. The native method's end points are results;
-    the starts it did not converge from go to IPOPT too. A Ctrl-C during the native solves
-    raises `KeyboardInterrupt` with the best point they reached."""
-    from ._ipopt import IpoptSolver
-
-    if local == "ipopt":
-        solver = IpoptSolver(level)
-        return [solver.solve(z) for z in starts]
+def _native(level: Problem, starts: List[np.ndarray]) -> List[Tuple[Result, bool]]:
+    """The native method from every start at once (in parallel, in the core): each end point
+    as a result, and whether it converged. A Ctrl-C during the solves raises
+    `KeyboardInterrupt` with the best point they reached."""
     began = time.perf_counter()
     runs = level._core.native_solve(np.array(starts))
     wall_time = time.perf_counter() - began
-    results = [
-        Result(
-            level,
-            x,
-            method="native",
-            status=Status.CONVERGED if status in NATIVE_CONVERGED else Status.STOPPED,
-            message=f"native interior point: {status}",
-            nit=iterations,
-            nfev=iterations,
-            wall_time=wall_time / len(starts),
+    out = [
+        (
+            Result(
+                level,
+                x,
+                method="native",
+                status=Status.CONVERGED if status in NATIVE_CONVERGED else Status.STOPPED,
+                message=f"native interior point: {status}",
+                nit=iterations,
+                nfev=iterations,
+                wall_time=wall_time / len(starts),
+            ),
+            status in NATIVE_CONVERGED,
         )
         for x, status, iterations in runs
     ]
     if any(status == "interrupted" for _, status, _ in runs):
         interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best point so far is in .result")
-        interrupted.result = best_of(results)  # type: ignore[attr-defined]
+        interrupted.result = best_of(r for r, _ in out)  # type: ignore[attr-defined]
         raise interrupted
-    unconverged = [z for z, (_, status, _) in zip(starts, runs) if status not in NATIVE_CONVERGED]
+    return out
+
+
+def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[Result]:
+    """The level's local solves from `starts`: IPOPT from each, or the native method from
+    all of them and IPOPT from those it did not converge from."""
+    from ._ipopt import IpoptSolver
+
+    if local == "ipopt":
+        solver = IpoptSolver(level)
+        return [solver.solve(z) for z in starts]
+    solved = _native(level, starts)
+    unconverged = [z for z, (_, converged) in zip(starts, solved) if not converged]
+    results = [r for r, _ in solved]
     if unconverged:
         solver = IpoptSolver(level)
         results += [solver.solve(z) for z in unconverged]
@@ -208,18 +219,6 @@ def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[R
 #: Random starts the native path adds at the last level: extra chances at a better local
 #: optimum, solved by the native method alone (where it does not converge no IPOPT follows).
 NATIVE_RANDOM_STARTS = 32
-
-
-def _native_only(level: Problem, starts: List[np.ndarray]) -> List[Result]:
-    """The native method's converged end points from `starts`."""
-    runs = level._core.native_solve(np.array(starts))
-    if any(status == "interrupted" for _, status, _ in runs):
-        raise KeyboardInterrupt("hstraj.solve interrupted")
-    return [
-        Result(level, x, method="native", status=Status.CONVERGED, message=f"native interior point: {status}", nit=it)
-        for x, status, it in runs
-        if status in NATIVE_CONVERGED
-    ]
 
 
 def continuation(problem: Problem, base: Result, method: str, local: str = "ipopt") -> Result:
@@ -238,7 +237,8 @@ def continuation(problem: Problem, base: Result, method: str, local: str = "ipop
                 starts += random_starts(level, RANDOM_STARTS)
             results = _solve_level(level, starts, local)
             if local == "native" and level is problem:
-                results += _native_only(level, random_starts(level, NATIVE_RANDOM_STARTS, seed=1))
+                extra = _native(level, random_starts(level, NATIVE_RANDOM_STARTS, seed=1))
+                results += [r for r, converged in extra if converged]
             if not any(r.feasible for r in results):
                 results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
             nit += sum(r.nit for r in results)
