@@ -85,6 +85,21 @@ pub enum Status {
     InvalidStart,
 }
 
+impl Status {
+    /// The status as the Python layer names it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Converged => "converged",
+            Status::Acceptable => "acceptable",
+            Status::MaxIterations => "max_iterations",
+            Status::TimeLimit => "time_limit",
+            Status::Interrupted => "interrupted",
+            Status::Stalled => "stalled",
+            Status::InvalidStart => "invalid_start",
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Solution {
     pub x: Vec<f64>,
@@ -223,6 +238,31 @@ fn boundary_step(alpha: f64, value: f64, step: f64, bound: f64, sign: f64, tau: 
     } else {
         alpha
     }
+}
+
+/// The slacks' step from a solution `step = [dx; dy]` of the reduced system:
+/// `ds = (dy - r_s) / (Sigma_s + delta_w)` on the inequality rows.
+fn slack_step(w: &Workspace, step: &[f64], r_s: &[f64], d_s: &[f64]) -> Vec<f64> {
+    (0..w.m)
+        .map(|r| if matches!(w.rows[r], Row::Inequality) { (step[w.n + r] - r_s[r]) / d_s[r] } else { 0.0 })
+        .collect()
+}
+
+/// The largest primal step in (0, 1] along `(dx, ds)` that keeps every variable and slack
+/// the fraction `tau` of its gap inside its bounds (the fraction to the boundary).
+fn primal_step_limit(w: &Workspace, p: &Point, dx: &[f64], ds: &[f64], tau: f64) -> f64 {
+    let mut alpha = 1.0;
+    for i in 0..w.n {
+        alpha = boundary_step(alpha, p.x[i], dx[i], w.xl[i], 1.0, tau);
+        alpha = boundary_step(alpha, p.x[i], dx[i], w.xu[i], -1.0, tau);
+    }
+    for r in 0..w.m {
+        if matches!(w.rows[r], Row::Inequality) {
+            alpha = boundary_step(alpha, p.s[r], ds[r], w.sl[r], 1.0, tau);
+            alpha = boundary_step(alpha, p.s[r], ds[r], w.su[r], -1.0, tau);
+        }
+    }
+    alpha
 }
 
 /// `value` pushed inside `[lower, upper]` (IPOPT's bound push and bound fraction).
@@ -404,26 +444,10 @@ pub fn solve(nlp: &impl Nlp, x0: &[f64], options: &Options, control: &Control) -
             };
         }
         solve_refined(&mut w, &rhs, &mut step);
-        let slack_step = |step: &[f64], r_s: &[f64]| -> Vec<f64> {
-            (0..m)
-                .map(|r| if matches!(w.rows[r], Row::Inequality) { (step[n + r] - r_s[r]) / d_s[r] } else { 0.0 })
-                .collect()
-        };
         let mut dx = step[..n].to_vec();
         let dy = step[n..].to_vec();
-        let mut ds = slack_step(&step, &r_s);
-        // Fraction to the boundary, primal.
-        let mut alpha_max = 1.0;
-        for i in 0..n {
-            alpha_max = boundary_step(alpha_max, p.x[i], dx[i], w.xl[i], 1.0, tau);
-            alpha_max = boundary_step(alpha_max, p.x[i], dx[i], w.xu[i], -1.0, tau);
-        }
-        for r in 0..m {
-            if matches!(w.rows[r], Row::Inequality) {
-                alpha_max = boundary_step(alpha_max, p.s[r], ds[r], w.sl[r], 1.0, tau);
-                alpha_max = boundary_step(alpha_max, p.s[r], ds[r], w.su[r], -1.0, tau);
-            }
-        }
+        let mut ds = slack_step(&w, &step, &r_s, &d_s);
+        let alpha_max = primal_step_limit(&w, &p, &dx, &ds, tau);
         // Filter line search (Wachter & Biegler 2006, section 2.3) on the constraint
         // violation theta and the barrier function phi.
         if mu != filter_mu {
@@ -493,27 +517,8 @@ pub fn solve(nlp: &impl Nlp, x0: &[f64], options: &Options, control: &Control) -
                 }
                 let mut soc_step = vec![0.0; n + m];
                 solve_refined(&mut w, &soc, &mut soc_step);
-                let soc_ds: Vec<f64> =
-                    (0..m)
-                        .map(|r| {
-                            if matches!(w.rows[r], Row::Inequality) {
-                                (soc_step[n + r] - r_s[r]) / d_s[r]
-                            } else {
-                                0.0
-                            }
-                        })
-                        .collect();
-                let mut soc_alpha = 1.0;
-                for i in 0..n {
-                    soc_alpha = boundary_step(soc_alpha, p.x[i], soc_step[i], w.xl[i], 1.0, tau);
-                    soc_alpha = boundary_step(soc_alpha, p.x[i], soc_step[i], w.xu[i], -1.0, tau);
-                }
-                for r in 0..m {
-                    if matches!(w.rows[r], Row::Inequality) {
-                        soc_alpha = boundary_step(soc_alpha, p.s[r], soc_ds[r], w.sl[r], 1.0, tau);
-                        soc_alpha = boundary_step(soc_alpha, p.s[r], soc_ds[r], w.su[r], -1.0, tau);
-                    }
-                }
+                let soc_ds = slack_step(&w, &soc_step, &r_s, &d_s);
+                let soc_alpha = primal_step_limit(&w, &p, &soc_step[..n], &soc_ds, tau);
                 let soc_x: Vec<f64> = (0..n).map(|i| p.x[i] + soc_alpha * soc_step[i]).collect();
                 let soc_s: Vec<f64> = (0..m).map(|r| p.s[r] + soc_alpha * soc_ds[r]).collect();
                 let mut soc_g = vec![0.0; m];

@@ -38,6 +38,7 @@ pub struct KktFactor {
     values: Vec<f64>,
     l_values: Vec<f64>,
     stack: MemBuffer,
+    solve_stack: MemBuffer,
     work: Vec<f64>,
 }
 
@@ -88,6 +89,7 @@ impl KktFactor {
         let signs = perm.iter().map(|&old| if old < positive { 1 } else { -1 }).collect();
         let l_values = vec![0.0; symbolic.len_val()];
         let stack = MemBuffer::new(simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(n));
+        let solve_stack = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1));
         Some(KktFactor {
             n,
             values: vec![0.0; row_idx.len()],
@@ -99,6 +101,7 @@ impl KktFactor {
             symbolic,
             l_values,
             stack,
+            solve_stack,
             work: vec![0.0; n],
         })
     }
@@ -148,12 +151,11 @@ impl KktFactor {
             self.work[new] = rhs[old];
         }
         let ldlt = simplicial::SimplicialLdltRef::new(&self.symbolic, &self.l_values);
-        let mut stack = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1));
         ldlt.solve_in_place_with_conj(
             Conj::No,
             MatMut::from_column_major_slice_mut(&mut self.work, self.n, 1),
             Par::Seq,
-            MemStack::new(&mut stack),
+            MemStack::new(&mut self.solve_stack),
         );
         for (new, &old) in self.perm.iter().enumerate() {
             rhs[old] = self.work[new];

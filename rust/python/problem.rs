@@ -388,15 +388,7 @@ impl CoreProblem {
         Ok(runs
             .into_iter()
             .map(|run| {
-                let status = match run.status {
-                    crate::interior::Status::Converged => "converged",
-                    crate::interior::Status::Acceptable => "acceptable",
-                    crate::interior::Status::MaxIterations => "max_iterations",
-                    crate::interior::Status::TimeLimit => "time_limit",
-                    crate::interior::Status::Interrupted => "interrupted",
-                    crate::interior::Status::Stalled => "stalled",
-                    crate::interior::Status::InvalidStart => "invalid_start",
-                };
+                let status = run.status.as_str();
                 (PyArray1::from_vec(py, run.decision), status, run.iterations)
             })
             .collect())
