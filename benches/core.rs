@@ -1,9 +1,10 @@
 //! criterion benches of the core: one candidate evaluation on the paper's problem, a full
-//! 200,000-iteration search, and the cost per iteration against problem size.
+//! 200,000-iteration search, the cost per iteration against problem size, and one native
+//! local solve of the free-knot formulation from each of the paper's continuation starts.
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use hstraj::paper::paper_problem;
-use hstraj::{harmony_search, Constraints, Control, Evaluator, HarmonyConfig, Problem};
+use hstraj::{harmony_search, native, Constraints, Control, Evaluator, HarmonyConfig, Problem};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::hint::black_box;
@@ -66,5 +67,25 @@ fn scaling(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, candidate_evaluation, full_search, scaling);
+/// One native solve from the start the continuation gives level `e` of the paper's problem
+/// (tests/data/paper_continuation_starts.txt, IPOPT's end points of the level below).
+fn native_solve(c: &mut Criterion) {
+    let text = include_str!("../tests/data/paper_continuation_starts.txt");
+    let mut group = c.benchmark_group("native");
+    group.sample_size(10);
+    for line in text.lines().filter(|line| !line.starts_with('#') && !line.trim().is_empty()) {
+        let mut numbers = line.split_whitespace();
+        let e: usize = numbers.next().unwrap().parse().unwrap();
+        let start: Vec<f64> = numbers.skip(1).map(|v| v.parse().unwrap()).collect();
+        let problem = paper_problem().with_free_knots(&[e, e, e]).unwrap();
+        group.bench_with_input(BenchmarkId::new("paper solve, free knots", e), &start, |b, start| {
+            b.iter(|| {
+                native::solve(&problem, start, &native::default_options(), native::Variables::Raw, &Control::default())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, candidate_evaluation, full_search, scaling, native_solve);
 criterion_main!(benches);

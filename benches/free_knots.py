@@ -119,17 +119,44 @@ def random_table(starts: int) -> None:
     print(f"\nworst gap of the default to the best known: {worst:.1e}")
 
 
+def native_table() -> None:
+    """The default (IPOPT at every continuation level) and the native path side by side, one
+    solve each, on the paper's problem (e = 1..4) and the random problems: total time, wall
+    time, and the native path's gap to the default."""
+    print("| problem | IPOPT path, the default (s) | wall | native path (s) | wall | gap |")
+    print("|---|---|---|---|---|---|")
+    cases = [(f"paper, e = {e}", hstraj.paper_problem().with_free_knots(e)) for e in range(1, 5)]
+    shapes = [(1, 2), (3, 3), (7, 2), (2, 4), (6, 4), (4, 6), (7, 6), (2, 8), (6, 8)]
+    for case, (joints, points) in enumerate(shapes):
+        for e in (1, 2):
+            cases.append((f"{joints} x {points}, e = {e}", random_problem(2000 + case, joints, points, e)))
+    for label, problem in cases:
+        wall, r = timed(lambda problem=problem: hstraj.solve(problem), 1)
+        native_wall, native = native_path(problem)
+        assert r.feasible and native.feasible
+        gap = native.total_time / r.total_time - 1
+        print(
+            f"| {label} | {r.total_time:.7f} | {wall:.2f} s | {native.total_time:.7f} | {native_wall:.2f} s "
+            f"| {gap:+.1e} |",
+            flush=True,
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--starts", type=int, default=20)
     parser.add_argument("--skip-paper", action="store_true")
     parser.add_argument("--skip-random", action="store_true")
+    parser.add_argument("--native", action="store_true", help="only the default and the native path side by side")
     args = parser.parse_args()
     machine = platform.processor() or platform.machine()
     print(
         f"machine: {machine}, {os.cpu_count()} cores, Python {platform.python_version()}, hstraj {hstraj.__version__}\n"
     )
+    if args.native:
+        native_table()
+        return
     if not args.skip_paper:
         paper_table(args.repeats)
     if not args.skip_random:

@@ -22,6 +22,33 @@ pub fn default_options() -> Options {
     Options { tol: 1e-10, constraint_tol: 1e-10, max_iterations: 150, mu_init: 0.1, bound_push: 1e-2, print: false }
 }
 
+/// The variables the interior-point method iterates on. Which local optimum a solve reaches
+/// depends on its path, and the two paths reach different ones (BENCHMARKS.md, "Native
+/// solver"): the free-knot portfolio runs both from every start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variables {
+    /// As the formulation states them (seconds, joint units, joint units per second squared).
+    Raw,
+    /// Each divided by its natural size (`SimultaneousNlp::variable_scale`), so of order one.
+    Scaled,
+}
+
+impl Variables {
+    pub const NAMES: &'static str = "'raw', 'scaled'";
+    pub fn from_name(name: &str) -> crate::Result<Variables> {
+        match name {
+            "raw" => Ok(Variables::Raw),
+            "scaled" => Ok(Variables::Scaled),
+            // At most 100 characters of a wrong name in the message.
+            _ => Err(crate::HstrajError::UnknownName {
+                quantity: "variables",
+                choices: Variables::NAMES,
+                got: name.chars().take(100).collect(),
+            }),
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct NativeRun {
     /// The decision vector `[h; free]` reached, scaled to feasibility (the start where the
@@ -33,7 +60,13 @@ pub struct NativeRun {
 }
 
 /// The local optimum near the decision vector `start` (`problem.n_variables()` long).
-pub fn solve(problem: &Problem, start: &[f64], options: &Options, control: &Control) -> NativeRun {
+pub fn solve(
+    problem: &Problem,
+    start: &[f64],
+    options: &Options,
+    variables: Variables,
+    control: &Control,
+) -> NativeRun {
     let mut evaluator = Evaluator::new(problem);
     let n_intervals = problem.n_intervals();
     let scaled = |z: &[f64], evaluator: &mut Evaluator| {
@@ -59,9 +92,13 @@ pub fn solve(problem: &Problem, start: &[f64], options: &Options, control: &Cont
     // The objective in units of its value at the start, so that it is of order one.
     nlp.set_objective_unit(nlp.objective(&x0).max(f64::MIN_POSITIVE));
     let mean = start[..n_intervals].iter().sum::<f64>() / n_intervals as f64;
-    let bounded = BoundedNlp { nlp: &nlp, interval_floor: INTERVAL_FLOOR * mean };
-    let solution = interior::solve(&bounded, &x0, options, control);
-    let end = &solution.x[..nlp.layout().n_decision()];
+    let scale = match variables {
+        Variables::Raw => vec![1.0; nlp.n_variables()],
+        Variables::Scaled => nlp.variable_scale(mean),
+    };
+    let bounded = BoundedNlp { nlp: &nlp, interval_floor: INTERVAL_FLOOR * mean, scale };
+    let solution = interior::solve(&bounded, &bounded.scaled(&x0), options, control);
+    let end = &bounded.unscaled(&solution.x)[..nlp.layout().n_decision()];
     let (decision, score) = scaled(end, &mut evaluator);
     let run = NativeRun { decision, score, status: solution.status, iterations: solution.iterations };
     // Never worse than the start (a solve that did not converge can end anywhere): the

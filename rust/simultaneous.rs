@@ -689,11 +689,45 @@ fn knot_position(problem: &Problem, layout: &Layout, locals: &mut Locals, k: usi
     }
 }
 
-/// The formulation as the interior-point method sees it, with the interval floor of its
-/// variable bounds.
+/// The formulation as the interior-point method sees it: with the interval floor of its
+/// variable bounds, in the variables `y = x / scale` (all ones for the formulation's own;
+/// `variable_scale` for variables of order one: unscaled, the accelerations, in joint units
+/// per second squared, are one to three orders of magnitude larger than the intervals, and
+/// their curvature that much smaller than the inertia correction's `delta_w I`).
 pub struct BoundedNlp<'a> {
     pub nlp: &'a SimultaneousNlp,
     pub interval_floor: f64,
+    pub scale: Vec<f64>,
+}
+
+impl BoundedNlp<'_> {
+    /// `x` of the scaled variables `y`.
+    pub fn unscaled(&self, y: &[f64]) -> Vec<f64> {
+        y.iter().zip(&self.scale).map(|(y, s)| y * s).collect()
+    }
+    /// The scaled variables `y` of `x`.
+    pub fn scaled(&self, x: &[f64]) -> Vec<f64> {
+        x.iter().zip(&self.scale).map(|(x, s)| x / s).collect()
+    }
+}
+
+impl SimultaneousNlp {
+    /// A natural size of each variable: the mean interval for the intervals, the distance a
+    /// joint moves at its velocity limit in a mean interval for its free positions, the
+    /// acceleration limit for its accelerations, and one for the certificates' auxiliaries
+    /// (dimensionless already).
+    pub fn variable_scale(&self, mean_interval: f64) -> Vec<f64> {
+        let l = self.layout;
+        let mut scale = vec![1.0; l.n_variables];
+        scale[..l.n_intervals].fill(mean_interval);
+        for (k, s) in scale[l.free..l.accelerations].iter_mut().enumerate() {
+            *s = self.problem.max_velocity()[k % l.n_joints] * mean_interval;
+        }
+        for (k, s) in scale[l.accelerations..l.velocity_certificates].iter_mut().enumerate() {
+            *s = self.problem.max_acceleration()[k % l.n_joints];
+        }
+        scale
+    }
 }
 
 impl crate::interior::Nlp for BoundedNlp<'_> {
@@ -704,33 +738,43 @@ impl crate::interior::Nlp for BoundedNlp<'_> {
         self.nlp.n_constraints()
     }
     fn variable_bounds(&self) -> (Vec<f64>, Vec<f64>) {
-        self.nlp.variable_bounds(self.interval_floor)
+        let (lower, upper) = self.nlp.variable_bounds(self.interval_floor);
+        (self.scaled(&lower), self.scaled(&upper))
     }
     fn constraint_bounds(&self) -> (Vec<f64>, Vec<f64>) {
         let (lower, upper) = self.nlp.constraint_bounds();
         (lower.to_vec(), upper.to_vec())
     }
-    fn objective(&self, x: &[f64]) -> f64 {
-        self.nlp.objective(x)
+    fn objective(&self, y: &[f64]) -> f64 {
+        self.nlp.objective(&self.unscaled(y))
     }
-    fn gradient(&self, x: &[f64], out: &mut [f64]) {
-        self.nlp.objective_gradient(x, out)
+    fn gradient(&self, y: &[f64], out: &mut [f64]) {
+        self.nlp.objective_gradient(&self.unscaled(y), out);
+        for (g, s) in out.iter_mut().zip(&self.scale) {
+            *g *= s;
+        }
     }
-    fn constraints(&self, x: &[f64], out: &mut [f64]) {
-        self.nlp.constraints(x, out)
+    fn constraints(&self, y: &[f64], out: &mut [f64]) {
+        self.nlp.constraints(&self.unscaled(y), out)
     }
     fn jacobian_structure(&self) -> (Vec<usize>, Vec<usize>) {
         let (rows, cols) = self.nlp.jacobian_structure();
         (rows.to_vec(), cols.to_vec())
     }
-    fn jacobian_values(&self, x: &[f64], out: &mut [f64]) {
-        self.nlp.jacobian_values(x, out)
+    fn jacobian_values(&self, y: &[f64], out: &mut [f64]) {
+        self.nlp.jacobian_values(&self.unscaled(y), out);
+        for (v, &c) in out.iter_mut().zip(&self.nlp.jacobian_cols) {
+            *v *= self.scale[c];
+        }
     }
     fn hessian_structure(&self) -> (Vec<usize>, Vec<usize>) {
         let (rows, cols) = self.nlp.hessian_structure();
         (rows.to_vec(), cols.to_vec())
     }
-    fn hessian_values(&self, x: &[f64], obj_factor: f64, lambda: &[f64], out: &mut [f64]) {
-        self.nlp.hessian_values(x, obj_factor, lambda, out)
+    fn hessian_values(&self, y: &[f64], obj_factor: f64, lambda: &[f64], out: &mut [f64]) {
+        self.nlp.hessian_values(&self.unscaled(y), obj_factor, lambda, out);
+        for (v, (&r, &c)) in out.iter_mut().zip(self.nlp.hessian_rows.iter().zip(&self.nlp.hessian_cols)) {
+            *v *= self.scale[r] * self.scale[c];
+        }
     }
 }

@@ -184,7 +184,8 @@ fn from_the_paper_continuation_starts_it_reaches_the_reference_optima() {
     let reference = [7.874780, 7.713157, 7.670445, 7.664579];
     for (e, ipopt, start) in continuation_starts() {
         let problem = paper_problem().with_free_knots(&[e, e, e]).unwrap();
-        let run = native::solve(&problem, &start, &native::default_options(), &Control::default());
+        let run =
+            native::solve(&problem, &start, &native::default_options(), native::Variables::Raw, &Control::default());
         assert!(matches!(run.status, Status::Converged | Status::Acceptable), "e = {e}: {:?}", run.status);
         assert_feasible_densely(&problem, &run.decision);
         let total = run.score.total_time;
@@ -203,16 +204,33 @@ fn from_the_paper_continuation_starts_it_reaches_the_reference_optima() {
 }
 
 #[test]
+fn in_scaled_variables_it_converges_from_the_same_starts_to_feasible_motions_no_longer_than_them() {
+    // The scaled variables' path reaches other local optima (at e = 3 and 4 within 1e-3 of
+    // the reference): the portfolio runs both (python/hstraj/_native.py).
+    let reference = [7.874780, 7.713157, 7.670445, 7.664579];
+    for (e, _, start) in continuation_starts() {
+        let problem = paper_problem().with_free_knots(&[e, e, e]).unwrap();
+        let run =
+            native::solve(&problem, &start, &native::default_options(), native::Variables::Scaled, &Control::default());
+        assert!(matches!(run.status, Status::Converged | Status::Acceptable), "e = {e}: {:?}", run.status);
+        assert_feasible_densely(&problem, &run.decision);
+        let start_time: f64 = start[..problem.n_intervals()].iter().sum();
+        assert!(run.score.total_time <= start_time * (1.0 + 1e-12), "e = {e}");
+        assert!(run.score.total_time <= reference[e - 1] * (1.0 + 1e-3), "e = {e}: {}", run.score.total_time);
+    }
+}
+
+#[test]
 fn a_stop_request_or_a_past_deadline_ends_the_solve_at_once_with_the_start() {
     let (e, _, start) = continuation_starts().into_iter().nth(1).unwrap();
     let problem = paper_problem().with_free_knots(&[e, e, e]).unwrap();
     let control = Control::default();
     control.stop.store(true, Ordering::Relaxed);
-    let run = native::solve(&problem, &start, &native::default_options(), &control);
+    let run = native::solve(&problem, &start, &native::default_options(), native::Variables::Raw, &control);
     assert_eq!((run.status, run.iterations), (Status::Interrupted, 0));
     let start_time: f64 = start[..problem.n_intervals()].iter().sum();
     assert!((run.score.total_time - start_time).abs() < 1e-9 * start_time);
     let past = Control::with_deadline(Instant::now().checked_sub(Duration::from_millis(1)));
-    let run = native::solve(&problem, &start, &native::default_options(), &past);
+    let run = native::solve(&problem, &start, &native::default_options(), native::Variables::Raw, &past);
     assert_eq!(run.status, Status::TimeLimit);
 }

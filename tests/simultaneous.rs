@@ -320,3 +320,45 @@ fn no_certificate_holds_on_an_interval_that_leaves_a_position_limit() {
     }
     assert!(outside >= 1 && inside > 40, "{outside} outside, {inside} inside");
 }
+
+#[test]
+fn in_scaled_variables_the_derivatives_agree_with_central_differences_too() {
+    use hstraj::interior::Nlp;
+    use hstraj::simultaneous::BoundedNlp;
+    for (problem, z) in cases().into_iter().skip(6) {
+        let nlp = SimultaneousNlp::new(&problem);
+        let mean = z[..problem.n_intervals()].iter().sum::<f64>() / problem.n_intervals() as f64;
+        let bounded = BoundedNlp { nlp: &nlp, interval_floor: 1e-3 * mean, scale: nlp.variable_scale(mean) };
+        assert!(bounded.scale.iter().all(|s| s.is_finite() && *s > 0.0));
+        let x = perturbed(&nlp.start(&z).unwrap(), 4);
+        let y = bounded.scaled(&x);
+        let back = bounded.unscaled(&y);
+        assert!(back.iter().zip(&x).all(|(a, b)| (a - b).abs() <= 1e-12 * b.abs().max(1.0)));
+        let (n, m) = (nlp.n_variables(), nlp.n_constraints());
+        let (rows, cols) = Nlp::jacobian_structure(&bounded);
+        let mut values = vec![0.0; rows.len()];
+        Nlp::jacobian_values(&bounded, &y, &mut values);
+        let mut dense = vec![0.0; m * n];
+        for ((&r, &c), &v) in rows.iter().zip(&cols).zip(&values) {
+            dense[r * n + c] += v;
+        }
+        let mut gradient = vec![0.0; n];
+        Nlp::gradient(&bounded, &y, &mut gradient);
+        let (mut plus, mut minus) = (vec![0.0; m], vec![0.0; m]);
+        for k in 0..n {
+            let step = 1e-6 * y[k].abs().max(1e-2);
+            let (mut yp, mut ym) = (y.clone(), y.clone());
+            yp[k] += step;
+            ym[k] -= step;
+            Nlp::constraints(&bounded, &yp, &mut plus);
+            Nlp::constraints(&bounded, &ym, &mut minus);
+            for r in 0..m {
+                let fd = (plus[r] - minus[r]) / (2.0 * step);
+                let exact = dense[r * n + k];
+                assert!((fd - exact).abs() <= 1e-5 * (1.0 + exact.abs()), "row {r}, variable {k}: {exact} vs {fd}");
+            }
+            let fd = (Nlp::objective(&bounded, &yp) - Nlp::objective(&bounded, &ym)) / (2.0 * step);
+            assert!((fd - gradient[k]).abs() <= 1e-6 * (1.0 + fd.abs()), "variable {k}: {} vs {fd}", gradient[k]);
+        }
+    }
+}

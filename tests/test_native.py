@@ -14,8 +14,8 @@ from hstraj._result import Result
 from hstraj._sqp import naive_start
 
 
-def native(problem, z):
-    x, status, iterations = problem._core.native_solve(np.array([z]))[0]
+def native(problem, z, variables="raw"):
+    x, status, iterations = problem._core.native_solve(np.array([z]), variables=[variables])[0]
     return Result(problem, x, method="native", status="converged"), status, iterations
 
 
@@ -42,22 +42,23 @@ CASES = [
 ]
 
 
-#: Cases the native method does not converge on from the naive start yet (it crawls along
-#: the constraints; IPOPT's restoration phase is what it lacks): its motion there must still
-#: be feasible and no longer than the start's.
-NOT_CONVERGING = {2}
+#: Cases the native method does not converge on from the naive start yet, in each variable
+#: set (it crawls along the constraints; IPOPT's restoration phase is what it lacks): its
+#: motion there must still be feasible and no longer than the start's.
+NOT_CONVERGING = {"raw": {2}, "scaled": set()}
 
 
+@pytest.mark.parametrize("variables", ["raw", "scaled"])
 @pytest.mark.parametrize("case", range(len(CASES)))
-def test_native_and_ipopt_agree(case):
+def test_native_and_ipopt_agree(case, variables):
     problem = CASES[case]
     start = naive_start(problem)
-    mine, status, _ = native(problem, start)
+    mine, status, _ = native(problem, start, variables)
     assert mine.feasible
     assert_respects_limits_densely(mine)
     # Never slower than the start.
     assert mine.total_time <= hstraj.Result(problem, start, method="sqp", status="stopped").total_time * (1 + 1e-12)
-    if case in NOT_CONVERGING:
+    if case in NOT_CONVERGING[variables]:
         assert status == "max_iterations"
         return
     assert status in ("converged", "acceptable"), status
@@ -69,7 +70,7 @@ def test_native_and_ipopt_agree(case):
     if again.feasible:
         assert again.total_time >= mine.total_time * (1 - 1e-6), (again.total_time, mine.total_time)
     if theirs.feasible:
-        back, _, _ = native(problem, theirs.x)
+        back, _, _ = native(problem, theirs.x, variables)
         assert back.feasible
         assert back.total_time >= theirs.total_time * (1 - 1e-6) or theirs.total_time > mine.total_time
         assert back.total_time <= theirs.total_time * (1 + 1e-9)
@@ -100,3 +101,51 @@ def test_bad_starts_are_refused():
     with pytest.raises(hstraj.InvalidArgumentError):
         core.native_solve(np.array([bad]))
     assert core.native_solve(np.zeros((0, p.n_variables))) == []
+
+
+def test_the_variable_sets_are_checked():
+    p = hstraj.paper_problem().with_free_knots(1)
+    starts = np.array([naive_start(p)] * 2)
+    with pytest.raises(hstraj.InvalidArgumentError, match="variables must be one of 'raw', 'scaled', got 'unit'"):
+        p._core.native_solve(starts, variables=["raw", "unit"])
+    with pytest.raises(hstraj.InvalidArgumentError, match="variables must have length 2"):
+        p._core.native_solve(starts, variables=["raw"])
+    # A long wrong name is cut in the message.
+    with pytest.raises(hstraj.InvalidArgumentError) as caught:
+        p._core.native_solve(starts, variables=["raw", "x" * 10_000])
+    assert len(str(caught.value)) < 300
+
+
+WITHOUT_CASADI = """
+import sys
+sys.modules["casadi"] = None  # import casadi now raises ImportError
+import numpy as np
+import hstraj
+r = hstraj.solve(hstraj.paper_problem().with_free_knots(1))
+print(r.settings["local_solver"], r.feasible, repr(r.total_time))
+rng = np.random.default_rng(0)
+long = hstraj.Problem(np.cumsum(rng.uniform(-30, 30, (48, 3)), axis=0), [100] * 3, [60] * 3, [70] * 3)
+r = hstraj.solve(long)
+print(r.method, r.feasible, r.message.split(":")[0])
+try:
+    hstraj.solve(long, method="ipopt")
+except ImportError as err:
+    print("ipopt:", err)
+"""
+
+
+def test_the_default_needs_no_casadi():
+    """Where casadi cannot be imported (it has no wheel for every platform) the default
+    still solves free knots and long paths, on the native method; method="ipopt" says what
+    it needs."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", WITHOUT_CASADI], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    free, long, ipopt = out.stdout.splitlines()
+    local, feasible, total = free.split()
+    assert (local, feasible) == ("native", "True")
+    assert float(total) == pytest.approx(7.874780, rel=1e-6)
+    assert long.split()[:3] == ["native", "True", "native"]
+    assert ipopt == 'ipopt: method="ipopt" needs casadi: pip install casadi'

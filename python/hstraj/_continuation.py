@@ -20,6 +20,7 @@ from typing import Callable, Dict, List, Sequence, Tuple
 
 import numpy as np
 
+from ._native import native_runs
 from ._problem import Problem
 from ._result import Result, Status, best_of
 
@@ -153,65 +154,32 @@ def interrupted_as(
     return interrupted
 
 
-#: The local solvers of a level: "ipopt" (IPOPT from every start, the default) or "native"
-#: (the core's interior-point method from every start at once, in parallel on every core,
-#: then IPOPT from the starts where it did not converge, and at the last level
-#: `NATIVE_RANDOM_STARTS` more, native only). The native path is not the default yet:
-#: measured side by side (BENCHMARKS.md, "Native solver") it reached the same optima on the
-#: paper's problem, 1.5 to 2.5 times faster, and beat the IPOPT path by 3.5e-3 on one random
-#: problem, but on two others it ended 7.5e-4 above it, and the rule is to match it on every
-#: benchmark case first.
-LOCAL_SOLVERS = ("ipopt", "native")
-
-
-#: The native method's statuses of an end point at a local optimum ("acceptable": IPOPT's
-#: "Solved_To_Acceptable_Level", where rounding keeps the error just above the tolerance).
-NATIVE_CONVERGED = ("converged", "acceptable")
-
-
-def _native(level: Problem, starts: List[np.ndarray]) -> List[Tuple[Result, bool]]:
-    """The native method from every start at once (in parallel, in the core): each end point
-    as a result, and whether it converged. A Ctrl-C during the solves raises
-    `KeyboardInterrupt` with the best point they reached."""
-    began = time.perf_counter()
-    runs = level._core.native_solve(np.array(starts))
-    wall_time = time.perf_counter() - began
-    out = [
-        (
-            Result(
-                level,
-                x,
-                method="native",
-                status=Status.CONVERGED if status in NATIVE_CONVERGED else Status.STOPPED,
-                message=f"native interior point: {status}",
-                nit=iterations,
-                nfev=iterations,
-                wall_time=wall_time / len(starts),
-            ),
-            status in NATIVE_CONVERGED,
-        )
-        for x, status, iterations in runs
-    ]
-    if any(status == "interrupted" for _, status, _ in runs):
-        interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best point so far is in .result")
-        interrupted.result = best_of(r for r, _ in out)  # type: ignore[attr-defined]
-        raise interrupted
-    return out
+#: The local solvers of a level: "native" (the default: the core's interior-point method from
+#: every start at once, in parallel on every core, each start in both of its variable sets,
+#: `_native.NATIVE_VARIABLES`; then IPOPT, where casadi can be imported, from the starts it
+#: converged from in neither; and at the last level `NATIVE_RANDOM_STARTS` more, native
+#: only) or "ipopt" (IPOPT from every start: `method="ipopt"`). Measured side by side
+#: (BENCHMARKS.md, "Native solver"): on the 22 benchmark problems without position limits
+#: the native path reached the IPOPT path's optimum on all and beat it by 0.35% on one, in
+#: 46.8 s in all against 51.8 s (faster on 15); with position limits, which it holds
+#: exactly between knots, it found motions up to 49% shorter (the paper's problem, limits 2
+#: degrees outside the via-points, e = 1: 8.141 s against 15.540 s).
+LOCAL_SOLVERS = ("native", "ipopt")
 
 
 def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[Result]:
     """The level's local solves from `starts`: IPOPT from each, or the native method from
-    all of them and IPOPT from those it did not converge from."""
-    from ._ipopt import IpoptSolver
+    all of them and IPOPT (where casadi can be imported) from those it did not converge from."""
+    from . import _ipopt
 
     if local == "ipopt":
-        solver = IpoptSolver(level)
+        solver = _ipopt.IpoptSolver(level)
         return [solver.solve(z) for z in starts]
-    solved = _native(level, starts)
+    solved = native_runs(level, starts)
     unconverged = [z for z, (_, converged) in zip(starts, solved) if not converged]
     results = [r for r, _ in solved]
-    if unconverged:
-        solver = IpoptSolver(level)
+    if unconverged and _ipopt.available():
+        solver = _ipopt.IpoptSolver(level)
         results += [solver.solve(z) for z in unconverged]
     return results
 
@@ -221,7 +189,7 @@ def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[R
 NATIVE_RANDOM_STARTS = 32
 
 
-def continuation(problem: Problem, base: Result, method: str, local: str = "ipopt") -> Result:
+def continuation(problem: Problem, base: Result, method: str, local: str = "native") -> Result:
     """The free-knot `problem` solved level by level from `base`, a result of the same
     via-points and limits without free knots, with the `local` solvers at every level (see
     `LOCAL_SOLVERS`); the last level's best as a `Result` of `problem` under `method`'s name."""
@@ -237,7 +205,7 @@ def continuation(problem: Problem, base: Result, method: str, local: str = "ipop
                 starts += random_starts(level, RANDOM_STARTS)
             results = _solve_level(level, starts, local)
             if local == "native" and level is problem:
-                extra = _native(level, random_starts(level, NATIVE_RANDOM_STARTS, seed=1))
+                extra = native_runs(level, random_starts(level, NATIVE_RANDOM_STARTS, seed=1))
                 results += [r for r, converged in extra if converged]
             if not any(r.feasible for r in results):
                 results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])

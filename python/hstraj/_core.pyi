@@ -269,5 +269,9 @@ class CoreProblem:
         starts: Optional[npt.NDArray[np.float64]] = None,
     ) -> list[SearchRun]: ...
     def native_solve(
-        self, starts: npt.NDArray[np.float64], *, time_limit: Optional[float] = None
+        self,
+        starts: npt.NDArray[np.float64],
+        *,
+        variables: Optional[Sequence[str]] = None,
+        time_limit: Optional[float] = None,
     ) -> list[tuple[npt.NDArray[np.float64], str, int]]: ...

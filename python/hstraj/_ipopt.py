@@ -84,9 +84,19 @@ STOP_CHECK_EVERY_FREE = 10
 def _casadi():
     try:
         import casadi
-    except ImportError as err:  # pragma: no cover - a dependency, present unless removed
+    except ImportError as err:
         raise ImportError('method="ipopt" needs casadi: pip install casadi') from err
     return casadi
+
+
+def available() -> bool:
+    """Whether casadi (and so IPOPT) can be imported here. It is a dependency, but it has no
+    wheel for every platform, and the default solve works without it (`_continuation`)."""
+    try:
+        _casadi()
+    except ImportError:
+        return False
+    return True
 
 
 def _interval_function():

@@ -10,10 +10,12 @@ from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 
+from . import _ipopt
 from ._continuation import continuation, insert_knots, interrupted_as, longest
 from ._core import HarmonyConfig, SearchRun
 from ._errors import invalid, wrong_type
 from ._ipopt import solve_ipopt
+from ._native import solve_native
 from ._problem import Problem
 from ._result import Result, Status, best_of
 from ._sqp import naive_start, solve_sqp
@@ -150,7 +152,7 @@ def _dispatch(problem: Problem, method, *, config, given: Dict[str, Any], time_l
         if problem.n_free or wants_search:
             method = "hybrid"
         elif problem.n_points > SLSQP_UP_TO:
-            return solve_ipopt(problem, naive_start(problem))
+            return _long_path_solver()(problem, naive_start(problem))
         elif problem.n_points > AUTO_HS_UP_TO:
             return solve_sqp(problem)
         else:
@@ -305,11 +307,17 @@ def _within_position_limits(problem: Problem, result: Result) -> Result:
     )
 
 
+def _long_path_solver():
+    """The local solver of the default beyond `SLSQP_UP_TO` via-points: IPOPT, or where
+    casadi cannot be imported the native method, which needs nothing but the core."""
+    return solve_ipopt if _ipopt.available() else solve_native
+
+
 def _search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Result:
     """Harmony Search, then SLSQP (IPOPT beyond `SLSQP_UP_TO` via-points) from its best: the
     better point, with the local solver's verdict and both solvers' counts."""
     result = harmony_search(problem, settings, time_limit=time_limit, progress=progress)
-    polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else solve_ipopt
+    polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else _long_path_solver()
     polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
     keep = best_of((polished, result))
     return Result(
@@ -362,7 +370,8 @@ def _local(problem: Problem, method: str, x0) -> Result:
     if not problem.n_free:
         return local(problem, naive_start(problem))
     base = problem.with_free_knots(0)
-    start = continuation(problem, local(base, naive_start(base)), method)
+    # IPOPT's own continuation for method="ipopt"; the default's (native) for SLSQP's start.
+    start = continuation(problem, local(base, naive_start(base)), method, "ipopt" if method == "ipopt" else "native")
     if method == "ipopt":
         return start
     polished = solve_sqp(problem, start.x, nit=start.nit, nfev=start.nfev, polish=True)

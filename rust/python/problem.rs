@@ -349,11 +349,14 @@ impl CoreProblem {
     /// duration, and why it ended ("converged", "acceptable", "max_iterations", "time_limit",
     /// "interrupted", "stalled", "invalid_start"). On Ctrl-C every solve stops at its next
     /// iteration with its point ("interrupted"; the caller raises `KeyboardInterrupt`).
-    #[pyo3(signature = (starts, *, time_limit=None))]
+    /// `variables` says, per start, which variables the method iterates on: "raw" (the
+    /// default) or "scaled" (`native::Variables`).
+    #[pyo3(signature = (starts, *, variables=None, time_limit=None))]
     fn native_solve<'py>(
         &self,
         py: Python<'py>,
         starts: PyReadonlyArray2<'py, f64>,
+        variables: Option<Vec<String>>,
         time_limit: Option<f64>,
     ) -> PyResult<Vec<NativeRunTuple<'py>>> {
         use rayon::prelude::*;
@@ -376,9 +379,27 @@ impl CoreProblem {
             self.problem.check_intervals_named("starts", &z[..n]).map_err(to_py)?;
             self.problem.check_free_positions(&z[n..]).map_err(to_py)?;
         }
+        let variables: Vec<native::Variables> = match variables {
+            None => vec![native::Variables::Raw; rows],
+            Some(names) if names.len() != rows => {
+                return Err(to_py(HstrajError::WrongLength {
+                    quantity: "variables",
+                    expected: rows,
+                    hint: " (one per start)",
+                    got: names.len(),
+                }))
+            }
+            Some(names) => {
+                names.iter().map(|name| native::Variables::from_name(name)).collect::<Result<_, _>>().map_err(to_py)?
+            }
+        };
         let (problem, options) = (&self.problem, native::default_options());
         let outcome = run_detached(py, &control, None, || {
-            starts.par_iter().map(|z| native::solve(problem, z, &options, &control)).collect::<Vec<_>>()
+            starts
+                .par_iter()
+                .zip(&variables)
+                .map(|(z, &variables)| native::solve(problem, z, &options, variables, &control))
+                .collect::<Vec<_>>()
         });
         let runs = match outcome {
             (Err(panic), _) => return Err(internal_error(&panic)),

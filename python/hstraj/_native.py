@@ -1,0 +1,80 @@
+"""The native back end: the core's interior-point method on the simultaneous formulation
+(`rust/native.rs`), from many starts at once, in parallel on every core, without the GIL,
+and with nothing but the core (no casadi)."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import List, Sequence, Tuple
+
+import numpy as np
+
+from ._problem import Problem
+from ._result import Result, Status, best_of
+
+#: The native method's statuses of an end point at a local optimum ("acceptable": IPOPT's
+#: "Solved_To_Acceptable_Level", where rounding keeps the error just above the tolerance).
+NATIVE_CONVERGED = ("converged", "acceptable")
+
+#: The variables the native method iterates on, each start solved in each (`native.rs`,
+#: `Variables`): which local optimum a solve reaches depends on its path, and on the 22
+#: benchmark problems each set alone missed the best known optimum on three (by 3.5e-4 to
+#: 4.7e-3, not the same three), both together on one, and that one IPOPT's fallback fixes.
+NATIVE_VARIABLES = ("raw", "scaled")
+
+
+def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Result, bool]]:
+    """The native method from every start at once, in each of `NATIVE_VARIABLES` (in
+    parallel, in the core): for each start, its best end point as a result, and whether any
+    of its solves converged. A Ctrl-C during the solves raises `KeyboardInterrupt` with the
+    best point they reached."""
+    began = time.perf_counter()
+    rows = np.array([z for z in starts for _ in NATIVE_VARIABLES])
+    runs = level._core.native_solve(rows, variables=list(NATIVE_VARIABLES) * len(starts))
+    wall_time = time.perf_counter() - began
+    solved = [
+        (
+            Result(
+                level,
+                x,
+                method="native",
+                status=Status.CONVERGED if status in NATIVE_CONVERGED else Status.STOPPED,
+                message=f"native interior point ({variables} variables): {status}",
+                nit=iterations,
+                nfev=iterations,
+                wall_time=wall_time / len(rows),
+            ),
+            status in NATIVE_CONVERGED,
+        )
+        for (x, status, iterations), variables in zip(runs, list(NATIVE_VARIABLES) * len(starts))
+    ]
+    if any(status == "interrupted" for _, status, _ in runs):
+        interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best point so far is in .result")
+        interrupted.result = best_of(r for r, _ in solved)  # type: ignore[attr-defined]
+        raise interrupted
+    width = len(NATIVE_VARIABLES)
+    out = []
+    for k in range(len(starts)):
+        mine = solved[k * width : (k + 1) * width]
+        best = best_of(r for r, _ in mine)
+        nit = sum(r.nit for r, _ in mine)
+        out.append((dataclasses.replace(best, nit=nit, nfev=nit), any(c for _, c in mine)))
+    return out
+
+
+def solve_native(problem: Problem, x0, **counts) -> Result:
+    """The native method from `x0` (the intervals, or the intervals then the free positions),
+    the better end point of its two variable sets; `counts` (nit, nfev, seed) are added to
+    its own, as `solve_ipopt` adds them."""
+    from ._sqp import _start
+
+    began = time.perf_counter()
+    result, _ = native_runs(problem, [_start(problem, x0)])[0]
+    return dataclasses.replace(
+        result,
+        nit=result.nit + counts.get("nit", 0),
+        nfev=result.nfev + counts.get("nfev", 0),
+        seed=counts.get("seed"),
+        wall_time=time.perf_counter() - began,
+    )
