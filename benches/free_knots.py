@@ -46,10 +46,10 @@ def paper_table(repeats: int) -> None:
             gap = r.total_time / REFERENCE[e] - 1
             print(f"| {e} | {method} | {r.total_time:.7f} | {gap:+.1e} | {wall * 1e3:.0f} ms |")
         if e:
-            walls = [native_path(problem) for _ in range(repeats)]
+            walls = [ipopt_path(problem) for _ in range(repeats)]
             wall, r = statistics.median(w for w, _ in walls), walls[-1][1]
             gap = r.total_time / REFERENCE[e] - 1
-            print(f"| {e} | hybrid, native path | {r.total_time:.7f} | {gap:+.1e} | {wall * 1e3:.0f} ms |")
+            print(f"| {e} | hybrid, IPOPT path | {r.total_time:.7f} | {gap:+.1e} | {wall * 1e3:.0f} ms |")
 
 
 def random_problem(seed: int, n_joints: int, n_points: int, free_knots: int) -> hstraj.Problem:
@@ -80,21 +80,21 @@ def random_restarts(problem: hstraj.Problem, starts: int, seed: int):
     return np.array(times), np.array(walls)
 
 
-def native_path(problem: hstraj.Problem):
-    """The default's free-knot continuation with the native solver at its first levels
-    (`_continuation.LOCAL_SOLVERS`), from the same start as the default (Harmony Search's
-    polished optimum without free knots): (wall time, result)."""
+def ipopt_path(problem: hstraj.Problem):
+    """The default's free-knot continuation with IPOPT at every level (the default until
+    session 5; `_continuation.LOCAL_SOLVERS`), from the same start as the default (Harmony
+    Search's polished optimum without free knots): (wall time, result)."""
 
     def solve():
         base = hstraj.solve(problem.with_free_knots(0), method="hybrid")
-        return _continuation.continuation(problem, base, "hybrid", local="native")
+        return _continuation.continuation(problem, base, "hybrid", local="ipopt")
 
     return timed(solve, 1)
 
 
 def random_table(starts: int) -> None:
     print(
-        f"\n| joints | via-points | e | default (s) | default wall | native path (s) | native path wall "
+        f"\n| joints | via-points | e | default (s) | default wall | IPOPT path (s) | IPOPT path wall "
         f"| best of {starts} starts (s) | default's gap | multi-start at the default's time budget: gap |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -104,26 +104,27 @@ def random_table(starts: int) -> None:
         for e in (1, 2):
             problem = random_problem(2000 + case, joints, points, e)
             wall, r = timed(lambda problem=problem: hstraj.solve(problem), 1)
-            native_wall, native = native_path(problem)
-            assert r.feasible and native.feasible
+            ipopt_wall, ipopt = ipopt_path(problem)
+            assert r.feasible and ipopt.feasible
             times, walls = random_restarts(problem, starts, seed=1000 + case)
-            best = min(times.min(), r.total_time, native.total_time)
+            best = min(times.min(), r.total_time, ipopt.total_time)
             within = times[: max(1, int(np.searchsorted(np.cumsum(walls), wall, side="right")))]
             gap, budget_gap = r.total_time / best - 1, within.min() / best - 1
             worst = max(worst, gap)
             print(
-                f"| {joints} | {points} | {e} | {r.total_time:.6f} | {wall:.2f} s | {native.total_time:.6f} "
-                f"| {native_wall:.2f} s | {times.min():.6f} | {gap:.1e} "
+                f"| {joints} | {points} | {e} | {r.total_time:.6f} | {wall:.2f} s | {ipopt.total_time:.6f} "
+                f"| {ipopt_wall:.2f} s | {times.min():.6f} | {gap:.1e} "
                 f"| {budget_gap:.1e} ({len(within)} starts) |"
             )
     print(f"\nworst gap of the default to the best known: {worst:.1e}")
 
 
 def native_table() -> None:
-    """The default (IPOPT at every continuation level) and the native path side by side, one
-    solve each, on the paper's problem (e = 1..4) and the random problems: total time, wall
-    time, and the native path's gap to the default."""
-    print("| problem | IPOPT path, the default (s) | wall | native path (s) | wall | gap |")
+    """The IPOPT path (IPOPT at every continuation level, the default until session 5) and
+    the default (the native path) side by side, one solve each, on the paper's problem
+    (e = 1..4) and the random problems: total time, wall time, and the default's gap to the
+    IPOPT path."""
+    print("| problem | IPOPT path (s) | wall | native path, the default (s) | wall | gap |")
     print("|---|---|---|---|---|---|")
     cases = [(f"paper, e = {e}", hstraj.paper_problem().with_free_knots(e)) for e in range(1, 5)]
     shapes = [(1, 2), (3, 3), (7, 2), (2, 4), (6, 4), (4, 6), (7, 6), (2, 8), (6, 8)]
@@ -131,15 +132,54 @@ def native_table() -> None:
         for e in (1, 2):
             cases.append((f"{joints} x {points}, e = {e}", random_problem(2000 + case, joints, points, e)))
     for label, problem in cases:
+        ipopt_wall, ipopt = ipopt_path(problem)
         wall, r = timed(lambda problem=problem: hstraj.solve(problem), 1)
-        native_wall, native = native_path(problem)
-        assert r.feasible and native.feasible
-        gap = native.total_time / r.total_time - 1
+        assert r.feasible and ipopt.feasible
+        gap = r.total_time / ipopt.total_time - 1
         print(
-            f"| {label} | {r.total_time:.7f} | {wall:.2f} s | {native.total_time:.7f} | {native_wall:.2f} s "
+            f"| {label} | {ipopt.total_time:.7f} | {ipopt_wall:.2f} s | {r.total_time:.7f} | {wall:.2f} s "
             f"| {gap:+.1e} |",
             flush=True,
         )
+
+
+def the_old_default(problem: hstraj.Problem) -> hstraj.Result:
+    """`hstraj.solve(problem)` as it was until session 5: IPOPT at every continuation level
+    (then the position-limit guard, as now)."""
+    defaults = _continuation.continuation.__defaults__
+    _continuation.continuation.__defaults__ = ("ipopt",)
+    try:
+        return hstraj.solve(problem)
+    finally:
+        _continuation.continuation.__defaults__ = defaults
+
+
+def position_limits_table() -> None:
+    """The paper's problem with joint position limits `margin` degrees outside the
+    via-points' range, e = 0, 1, 2: the IPOPT path and the default side by side."""
+    print("| limits outside the via range | e | IPOPT path (s) | wall | the default (s) | wall |")
+    print("|---|---|---|---|---|---|")
+    paper = hstraj.paper_problem()
+    w = paper.waypoints
+    for margin in (1.0, 2.0, 5.0):
+        for e in (0, 1, 2):
+            problem = hstraj.Problem(
+                w,
+                paper.max_velocity,
+                paper.max_acceleration,
+                paper.max_jerk,
+                min_position=w.min(axis=0) - margin,
+                max_position=w.max(axis=0) + margin,
+                free_knots=e,
+            )
+            wall, r = timed(lambda problem=problem: hstraj.solve(problem), 1)
+            ipopt_wall, ipopt = timed(lambda problem=problem: the_old_default(problem), 1) if e else (wall, r)
+            assert r.feasible and ipopt.feasible
+            print(
+                f"| {margin:g} degrees | {e} | {ipopt.total_time:.6f} | {ipopt_wall:.2f} s | {r.total_time:.6f} "
+                f"| {wall:.2f} s |",
+                flush=True,
+            )
 
 
 def main() -> None:
@@ -148,7 +188,7 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=20)
     parser.add_argument("--skip-paper", action="store_true")
     parser.add_argument("--skip-random", action="store_true")
-    parser.add_argument("--native", action="store_true", help="only the default and the native path side by side")
+    parser.add_argument("--native", action="store_true", help="only the IPOPT path and the default side by side")
     args = parser.parse_args()
     machine = platform.processor() or platform.machine()
     print(
@@ -156,6 +196,8 @@ def main() -> None:
     )
     if args.native:
         native_table()
+        print()
+        position_limits_table()
         return
     if not args.skip_paper:
         paper_table(args.repeats)

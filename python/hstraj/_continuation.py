@@ -161,7 +161,7 @@ def interrupted_as(
 #: only) or "ipopt" (IPOPT from every start: `method="ipopt"`). Measured side by side
 #: (BENCHMARKS.md, "Native solver"): on the 22 benchmark problems without position limits
 #: the native path reached the IPOPT path's optimum on all and beat it by 0.35% on one, in
-#: 46.8 s in all against 51.8 s (faster on 15); with position limits, which it holds
+#: 36.1 s in all against 41.5 s (faster on 16); with position limits, which it holds
 #: exactly between knots, it found motions up to 49% shorter (the paper's problem, limits 2
 #: degrees outside the via-points, e = 1: 8.141 s against 15.540 s).
 LOCAL_SOLVERS = ("native", "ipopt")
