@@ -22,6 +22,7 @@ check between knots is the core's (`solve` polishes with SLSQP when it fails).
 from __future__ import annotations
 
 import contextlib
+import functools
 import signal
 import threading
 import time
@@ -89,9 +90,12 @@ def _casadi():
     return casadi
 
 
+@functools.lru_cache(maxsize=None)
 def available() -> bool:
     """Whether casadi (and so IPOPT) can be imported here. It is a dependency, but it has no
-    wheel for every platform, and the default solve works without it (`_continuation`)."""
+    wheel for every platform, and the default solve works without it (`_continuation`).
+    Asked once: a failed import searches the whole path again each time, and every
+    continuation level asks."""
     try:
         _casadi()
     except ImportError:

@@ -31,7 +31,8 @@ def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Resu
     best point they reached."""
     began = time.perf_counter()
     rows = np.array([z for z in starts for _ in NATIVE_VARIABLES])
-    runs = level._core.native_solve(rows, variables=list(NATIVE_VARIABLES) * len(starts))
+    row_variables = list(NATIVE_VARIABLES) * len(starts)
+    runs = level._core.native_solve(rows, variables=row_variables)
     wall_time = time.perf_counter() - began
     solved = [
         (
@@ -47,7 +48,7 @@ def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Resu
             ),
             status in NATIVE_CONVERGED,
         )
-        for (x, status, iterations), variables in zip(runs, list(NATIVE_VARIABLES) * len(starts))
+        for (x, status, iterations), variables in zip(runs, row_variables)
     ]
     if any(status == "interrupted" for _, status, _ in runs):
         interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best point so far is in .result")
@@ -65,8 +66,8 @@ def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Resu
 
 def solve_native(problem: Problem, x0, **counts) -> Result:
     """The native method from `x0` (the intervals, or the intervals then the free positions),
-    the better end point of its two variable sets; `counts` (nit, nfev, seed) are added to
-    its own, as `solve_ipopt` adds them."""
+    the better end point of its two variable sets; `counts` as `solve_ipopt` takes them
+    (`nit` and `nfev` added to its own, `seed` kept)."""
     from ._sqp import _start
 
     began = time.perf_counter()
