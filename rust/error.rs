@@ -86,6 +86,22 @@ pub enum HstrajError {
     /// A problem that has no solution as posed.
     #[error("{reason}")]
     Infeasible { quantity: &'static str, index: Index, value: Option<f64>, reason: String },
+    /// A request whose arrays would take more memory than hstraj allows one request (or than
+    /// the machine has): `count` items of `what`, `bytes` in all.
+    #[error(
+        "{quantity} = {value} asks for {count:.0} {what} ({}), more than the {} one request may take; {hint}",
+        show_bytes(*.bytes),
+        show_bytes(*.limit)
+    )]
+    TooLarge {
+        quantity: &'static str,
+        value: f64,
+        count: f64,
+        what: &'static str,
+        bytes: f64,
+        limit: f64,
+        hint: &'static str,
+    },
     /// The arithmetic left the range of f64 (values too large or too small).
     #[error("numerical overflow: {0}; rescale the units of the waypoints or the limits")]
     Overflow(String),
@@ -111,6 +127,7 @@ impl HstrajError {
             | HstrajError::IntegerOutOfRange { quantity, .. }
             | HstrajError::NotBelow { quantity, .. }
             | HstrajError::UnknownName { quantity, .. }
+            | HstrajError::TooLarge { quantity, .. }
             | HstrajError::Infeasible { quantity, .. } => Some(quantity),
             HstrajError::OutsideTimeRange { .. } => Some("t"),
             HstrajError::Overflow(_) => None,
@@ -136,7 +153,8 @@ impl HstrajError {
             | HstrajError::NotPositive { value, .. }
             | HstrajError::OutOfRange { value, .. }
             | HstrajError::NotBelow { value, .. }
-            | HstrajError::OutsideTimeRange { value, .. } => Some(*value),
+            | HstrajError::OutsideTimeRange { value, .. }
+            | HstrajError::TooLarge { value, .. } => Some(*value),
             HstrajError::IntegerOutOfRange { value, .. } => Some(*value as f64),
             HstrajError::WrongLength { got, .. } | HstrajError::TooFew { got, .. } => Some(*got as f64),
             HstrajError::Infeasible { value, .. } => *value,
@@ -146,6 +164,44 @@ impl HstrajError {
 }
 
 pub type Result<T> = std::result::Result<T, HstrajError>;
+
+/// Bytes as a person reads them: `512 B`, `7.9 GB`, `3.4e+12 GB`.
+fn show_bytes(bytes: f64) -> String {
+    match bytes {
+        b if b < 1e3 => format!("{b:.0} B"),
+        b if b < 1e6 => format!("{:.1} kB", b / 1e3),
+        b if b < 1e9 => format!("{:.1} MB", b / 1e6),
+        b if b < 1e6 * 1e9 => format!("{:.1} GB", b / 1e9),
+        b => format!("{:.1e} GB", b / 1e9),
+    }
+}
+
+/// The most memory one request's arrays may take (sampling, exports, a search's memory):
+/// far more than any real motion needs, and far less than a machine has, so that a dt or a
+/// size given by mistake raises instead of exhausting memory or aborting on a failed
+/// allocation.
+pub const MAX_REQUEST_BYTES: f64 = 256.0 * 1024.0 * 1024.0;
+
+/// A vector of `count` items of `item_bytes` each for the request `quantity = value`, or
+/// `TooLarge` when that is above `MAX_REQUEST_BYTES` or the allocation fails (fallible: a
+/// size that comes from a user must never abort the process).
+pub(crate) fn budgeted_vec<T>(
+    quantity: &'static str,
+    value: f64,
+    count: f64,
+    what: &'static str,
+    item_bytes: f64,
+    hint: &'static str,
+) -> Result<Vec<T>> {
+    let bytes = count * item_bytes;
+    let too_large = || HstrajError::TooLarge { quantity, value, count, what, bytes, limit: MAX_REQUEST_BYTES, hint };
+    if !(bytes <= MAX_REQUEST_BYTES) {
+        return Err(too_large());
+    }
+    let mut out = Vec::new();
+    out.try_reserve_exact(count as usize).map_err(|_| too_large())?;
+    Ok(out)
+}
 
 pub(crate) fn check_finite(quantity: &'static str, index: Index, value: f64) -> Result<()> {
     if value.is_finite() {

@@ -3,7 +3,7 @@
 //! acceleration and jerk at any time (one interval lookup for all joints, as ruckig's
 //! `at_time`).
 
-use crate::error::{check_positive, HstrajError, Index, Result};
+use crate::error::{budgeted_vec, check_positive, HstrajError, Index, Result};
 use crate::peaks::{interval_end_velocities, position_in_interval};
 use crate::problem::Problem;
 use crate::spline::SplineSystem;
@@ -137,22 +137,36 @@ impl Trajectory {
 
     /// Times every `dt` seconds from 0, with the end time always included (a last step
     /// shorter than `dt` rather than a time past the end).
-    pub fn uniform_times(&self, dt: f64) -> Result<Vec<f64>> {
+    ///
+    /// `bytes_per_sample` is what the caller will spend on each time (at least
+    /// `sample_bytes()`, what sampling them takes; more for an export that builds objects
+    /// per sample): the count is checked against `MAX_REQUEST_BYTES` before anything is
+    /// allocated.
+    pub fn uniform_times(&self, dt: f64, bytes_per_sample: f64) -> Result<Vec<f64>> {
         check_positive("dt", Index::None, dt)?;
         let duration = self.duration();
         let steps = (duration / dt + 1e-9).floor();
-        if steps >= 1e9 {
-            return Err(HstrajError::OutOfRange {
-                quantity: "dt",
-                index: Index::None,
-                range: "[duration / 1e9, inf) (at most a billion samples)",
-                value: dt,
-            });
-        }
-        let mut times: Vec<f64> = (0..=steps as usize).map(|k| (k as f64 * dt).min(duration)).collect();
+        let item_bytes = bytes_per_sample.max(self.sample_bytes());
+        let mut times: Vec<f64> = budgeted_vec("dt", dt, steps + 2.0, "samples", item_bytes, "use a larger dt")?;
+        times.extend((0..=steps as usize).map(|k| (k as f64 * dt).min(duration)));
         if duration - times[times.len() - 1] > 1e-9 * duration.max(1.0) {
             times.push(duration);
         }
         Ok(times)
+    }
+
+    /// The bytes one sample time takes: the time, and a position, velocity, acceleration
+    /// and jerk per joint.
+    pub fn sample_bytes(&self) -> f64 {
+        8.0 * (1.0 + 4.0 * self.n_joints as f64)
+    }
+
+    /// Room for the four columns (position, velocity, acceleration, jerk) of `count`
+    /// samples, or `TooLarge` (see `budgeted_vec`): each column holds `count * n_joints`
+    /// values, and the budget is checked against all four (32 bytes a value).
+    pub fn sample_columns(&self, count: usize) -> Result<[Vec<f64>; 4]> {
+        let cells = count as f64 * self.n_joints as f64;
+        let column = || budgeted_vec("t", count as f64, cells, "sample values", 32.0, "sample fewer times at once");
+        Ok([column()?, column()?, column()?, column()?])
     }
 }

@@ -233,8 +233,25 @@ def _search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, tim
     result = harmony_search(
         problem, settings, time_limit=remaining, progress=progress, starts=np.tile(start, (settings.hms, 1))
     )
+    # The search's variables are interval ratios within `bounds`: a start whose intervals
+    # differ by more (at 1000 free knots per interval the extra knots' intervals are 390
+    # times the others) is clamped into them, a much slower motion (466.9 s from a 9.618 s
+    # start on the paper's problem). The start itself is the fallback, so that the result
+    # is never slower than the pre-search's motion.
+    inserted = Result(
+        problem,
+        start,
+        method="hs",
+        status=result.status,
+        message=f"{result.message}; no motion it found was faster than its start (the pre-search's, "
+        "with the free knots inserted on it), which is returned",
+        history=result.history,
+        history_iterations=result.history_iterations,
+        seed=result.seed,
+        settings=result.settings,
+    )
     return dataclasses.replace(
-        result,
+        best_of((result, inserted)),
         nit=base.nit + result.nit,
         nfev=base.nfev + result.nfev,
         wall_time=time.perf_counter() - began,

@@ -15,6 +15,10 @@ if TYPE_CHECKING:
 
 __all__ = ["Samples", "Trajectory"]
 
+#: What one point of `to_joint_trajectory` takes in Python (dicts, lists, float objects),
+#: measured with tracemalloc: 1,215 bytes at 6 joints, about 600 + 100 per joint.
+EXPORT_POINT_BYTES, EXPORT_JOINT_BYTES = 600, 100
+
 
 class Trajectory:
     """The clamped cubic spline of every joint for given interval times.
@@ -90,8 +94,18 @@ class Trajectory:
         return self._core.sample(as_float_array("t", np.atleast_1d(t), 1))
 
     def sample_uniform(self, dt: float) -> Samples:
-        """Samples every `dt` seconds from 0, with the end time always included."""
+        """Samples every `dt` seconds from 0, with the end time always included. A `dt` so
+        small that the samples would take more than 256 MiB raises `InvalidArgumentError`
+        (naming dt, the count and the bytes) before anything is allocated."""
         return self._core.sample(self._core.uniform_times(as_float("dt", dt)))
+
+    def _export_samples(self, dt) -> Samples:
+        """Samples at the knots (`dt` None) or every `dt` seconds, for an export that builds
+        Python objects per sample: the count is checked against what those take."""
+        if dt is None:
+            return self.sample(self._knot_times)
+        bytes_per_point = EXPORT_POINT_BYTES + EXPORT_JOINT_BYTES * self.n_joints
+        return self._core.sample(self._core.uniform_times(as_float("dt", dt), bytes_per_point))
 
     # -- export ------------------------------------------------------------------------
     def _joint_names(self, joint_names) -> list:
@@ -126,7 +140,7 @@ class Trajectory:
         ``time_from_start`` (``{"sec", "nanosec"}``, as ROS 2's Duration). Sampled at the knots
         when `dt` is None, else every `dt` seconds. Values are in the problem's units; ROS
         expects radians, so pass ``convert_degrees=True`` when the problem is in degrees."""
-        s = self.sample(self._knot_times) if dt is None else self.sample_uniform(dt)
+        s = self._export_samples(dt)
         factor = np.pi / 180.0 if convert_degrees else 1.0
         points = []
         for i, t in enumerate(s.time):

@@ -88,7 +88,7 @@ impl PyTrajectory {
     fn sample(&self, py: Python<'_>, times: PyReadonlyArray1<'_, f64>) -> PyResult<PySamples> {
         let t = slice("t", &times)?;
         let nj = self.trajectory.n_joints();
-        let mut columns = [(); 4].map(|_| Vec::with_capacity(t.len() * nj));
+        let mut columns = self.trajectory.sample_columns(t.len()).map_err(to_py)?;
         let mut states = vec![JointState::default(); nj];
         for (row, &time) in t.iter().enumerate() {
             self.trajectory.at_time(time, &mut states).map_err(|_| {
@@ -117,8 +117,10 @@ impl PyTrajectory {
         })
     }
 
-    /// Times every `dt` seconds from 0, the end time included.
-    fn uniform_times(&self, py: Python<'_>, dt: f64) -> PyResult<Py<PyArray1<f64>>> {
-        vector(py, &self.trajectory.uniform_times(dt).map_err(to_py)?)
+    /// Times every `dt` seconds from 0, the end time included; `bytes_per_sample` is what
+    /// the caller spends per time (the count is refused above the core's request budget).
+    #[pyo3(signature = (dt, bytes_per_sample = 0.0))]
+    fn uniform_times(&self, py: Python<'_>, dt: f64, bytes_per_sample: f64) -> PyResult<Py<PyArray1<f64>>> {
+        vector(py, &self.trajectory.uniform_times(dt, bytes_per_sample).map_err(to_py)?)
     }
 }
