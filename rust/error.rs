@@ -195,7 +195,8 @@ pub(crate) fn budgeted_vec<T>(
 ) -> Result<Vec<T>> {
     let bytes = count * item_bytes;
     let too_large = || HstrajError::TooLarge { quantity, value, count, what, bytes, limit: MAX_REQUEST_BYTES, hint };
-    if !(bytes <= MAX_REQUEST_BYTES) {
+    // NaN (an overflowed count) is too large too.
+    if bytes.is_nan() || bytes > MAX_REQUEST_BYTES {
         return Err(too_large());
     }
     let mut out = Vec::new();
