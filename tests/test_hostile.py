@@ -7,6 +7,7 @@ import pytest
 
 import hstraj
 from hstraj import InvalidArgumentError
+from hstraj._files import MAX_FILE_BYTES
 
 P = hstraj.paper_problem()
 
@@ -63,3 +64,113 @@ def test_harmony_search_at_the_most_free_knots_is_never_slower_than_its_start():
     pre_search = hstraj.solve(P, method="hs", iterations=200, seed=0)
     assert result.feasible
     assert result.total_time <= pre_search.total_time * (1 + 1e-12)
+
+
+# -- robot files: bounded, strict, and every failure an HstrajError ------------------------
+
+EXAMPLES = __import__("pathlib").Path(__file__).resolve().parent.parent / "examples"
+J = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
+W = np.array([[0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0], [0.6, -1.0, 1.6, -2.2, -1.5708, 0.6]])
+URDF = (EXAMPLES / "ur5e.urdf").read_text()
+
+
+def yaml_bomb() -> str:
+    levels = "abcdefghi"
+    lines = ["a: &a [x,x,x,x,x,x,x,x,x]"]
+    for previous, name in zip(levels, levels[1:]):
+        lines.append(f"{name}: &{name} [{','.join(['*' + previous] * 9)}]")
+    lines.append("joint_limits: {shoulder_pan_joint: *i}")
+    return "\n".join(lines) + "\n"
+
+
+def limits_file(tmp_path, text, name="joint_limits.yaml"):
+    path = tmp_path / name
+    path.write_bytes(text.encode() if isinstance(text, str) else text)
+    return path
+
+
+def test_a_yaml_alias_bomb_is_refused_at_once_with_a_short_message(tmp_path):
+    path = limits_file(tmp_path, yaml_bomb())
+    assert path.stat().st_size < 400  # 9^9 = 387 million x's once expanded
+    with pytest.raises(InvalidArgumentError, match="aliases") as err:
+        hstraj.Problem.from_robot(W, J, joint_limits=path, max_jerk=15)
+    assert len(str(err.value)) < 500 and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("value", ["abc", "''", ".nan", ".inf", "0x10"])
+def test_an_angle_tag_on_a_non_number_is_an_hstraj_error(tmp_path, value):
+    text = f"joint_limits:\n  shoulder_pan_joint:\n    has_velocity_limits: true\n    max_velocity: !degrees {value}\n"
+    with pytest.raises(InvalidArgumentError, match="!degrees needs a decimal number"):
+        hstraj.Problem.from_robot(
+            W, J, joint_limits=limits_file(tmp_path, text), max_jerk=15, urdf=EXAMPLES / "ur5e.urdf"
+        )
+
+
+@pytest.mark.parametrize("name", ["joint_limits.yaml", "robot.urdf"])
+def test_a_non_utf8_or_oversized_file_is_an_hstraj_error(tmp_path, name):
+    bad = limits_file(tmp_path, b"joint_limits:\n  \xff\xfe: {}\n", name)
+    kind = "joint_limits" if name.endswith(".yaml") else "urdf"
+    with pytest.raises(InvalidArgumentError, match="not UTF-8|not valid XML"):
+        hstraj.Problem.from_robot(W, J, **{kind: bad}, max_jerk=15)
+    big = limits_file(tmp_path, b" " * (MAX_FILE_BYTES + 1), "big_" + name)
+    with pytest.raises(InvalidArgumentError, match="MiB a file may be"):
+        hstraj.Problem.from_robot(W, J, **{kind: big}, max_jerk=15)
+
+
+def test_a_yaml_error_is_one_line(tmp_path):
+    path = limits_file(tmp_path, "joint_limits: !!python/object/apply:os.system ['true']\n")
+    with pytest.raises(InvalidArgumentError, match="not valid YAML") as err:
+        hstraj.Problem.from_robot(W, J, joint_limits=path, max_jerk=15)
+    assert "\n" not in str(err.value)
+
+
+def test_a_path_that_is_not_a_path_is_a_type_error_of_hstraj():
+    with pytest.raises(hstraj.ArgumentTypeError, match="urdf must be a path"):
+        hstraj.Problem.from_robot(W, J, urdf=5, max_jerk=15)
+
+
+def urdf_with(tmp_path, old, new):
+    assert old in URDF
+    path = tmp_path / "robot.urdf"
+    path.write_text(URDF.replace(old, new, 1))
+    return path
+
+
+PAN = '<joint name="shoulder_pan_joint" type="revolute">'
+
+
+@pytest.mark.parametrize(
+    "old, new, match",
+    [
+        (PAN, PAN.replace("shoulder_pan", "shoulder_lift"), "'shoulder_lift_joint' is defined twice"),
+        (PAN, PAN.replace("revolute", "banana"), "has type 'banana'"),
+        (PAN, PAN.replace("revolute", "spherical"), "has type 'spherical'"),
+        (PAN, PAN.replace(' type="revolute"', ""), "has no type"),
+        ("</joint>", '<mimic joint="elbow_joint"/></joint>', "mimics joint 'elbow_joint'"),
+        ('velocity="3.141592653589793"', 'velocity="0"', "'shoulder_pan_joint' has a velocity limit of 0.0 in"),
+    ],
+)
+def test_urdf_quirks_are_refused_naming_the_joint_and_the_file(tmp_path, old, new, match):
+    path = urdf_with(tmp_path, old, new)
+    with pytest.raises(InvalidArgumentError, match=match) as err:
+        hstraj.Problem.from_robot(W, J, urdf=path, max_jerk=15, max_acceleration=3.0)
+    assert "defined twice" in match or "robot.urdf" in str(err.value)
+
+
+def test_a_limit_with_only_an_upper_bound_has_the_urdf_default_lower_bound(tmp_path):
+    path = urdf_with(tmp_path, 'lower="-6.283185307179586" upper="6.283185307179586"', 'upper="1"')
+    problem = hstraj.Problem.from_robot(np.abs(W) * 0.1, J, urdf=path, max_jerk=15, max_acceleration=3.0)
+    assert problem.min_position[0] == 0.0 and problem.max_position[0] == 1.0
+
+
+def test_a_urdf_with_a_default_namespace_is_read(tmp_path):
+    path = urdf_with(tmp_path, '<robot name="ur5e"', '<robot xmlns="http://www.ros.org" name="ur5e"')
+    problem = hstraj.Problem.from_robot(W, J, urdf=path, max_jerk=15, max_acceleration=3.0)
+    assert problem.max_velocity[0] == pytest.approx(np.pi)
+
+
+def test_xml_entities_are_refused(tmp_path):
+    path = tmp_path / "robot.urdf"
+    path.write_text('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaa">]><robot name="r">&a;</robot>')
+    with pytest.raises(InvalidArgumentError, match="entity"):
+        hstraj.Problem.from_robot(W, J, urdf=path, max_jerk=15)

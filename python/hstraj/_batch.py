@@ -11,7 +11,7 @@ import time
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from typing import Any, Dict, Generator, Iterable, List, Optional, Sequence, Union
 
-from ._errors import invalid, wrong_type
+from ._errors import invalid, shown, wrong_type
 from ._problem import Problem
 from ._result import Result
 from ._solve import check_method, solve
@@ -61,7 +61,7 @@ def _check_options(options: Dict[str, Any]) -> None:
     except TypeError:
         unknown = sorted(set(options) - set(signature.parameters))
         raise wrong_type(
-            f"solve_many() got an unexpected keyword {unknown[0]!r} (not a solve option)", unknown[0]
+            f"solve_many() got an unexpected keyword {shown(unknown[0])} (not a solve option)", unknown[0]
         ) from None
     if "problem" in options:
         raise wrong_type("solve_many takes the problems as its first argument, not problem=", "problem")
@@ -147,7 +147,7 @@ def solve_many(
             f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}", "executor", executor
         )
     if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
-        raise invalid(f"batch_size must be a positive int, got {batch_size!r}", "batch_size", value=batch_size)
+        raise invalid(f"batch_size must be a positive int, got {shown(batch_size)}", "batch_size", value=batch_size)
     if not problems:
         return []
     bar = None

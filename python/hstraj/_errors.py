@@ -73,3 +73,20 @@ def invalid(
 
 def wrong_type(message: str, quantity: str, value: object = None) -> ArgumentTypeError:
     return ArgumentTypeError(message, quantity=quantity, value=value)
+
+
+#: How many characters of a value or of a parser's message an error shows.
+SHOWN_CHARACTERS = 200
+
+
+def shown(value: object, limit: int = SHOWN_CHARACTERS) -> str:
+    """`repr(value)` on one line and at most `limit` characters, for error messages (a
+    value from a file can be any size)."""
+    return one_line(repr(value), limit)
+
+
+def one_line(text: str, limit: int = SHOWN_CHARACTERS) -> str:
+    """`text` with its whitespace runs (newlines included) made single spaces, cut to
+    `limit` characters."""
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."

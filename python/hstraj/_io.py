@@ -16,12 +16,11 @@ overrides, and ``units`` defaults to ``"rad"`` (the files' unit) instead of ``"d
 
 from __future__ import annotations
 
-import json
-import sys
 from pathlib import Path
 from typing import Any, Dict, Tuple
 
-from ._errors import HstrajError
+from ._errors import HstrajError, one_line, shown
+from ._files import parse_json, parse_toml, read_text
 from ._problem import PROBLEM_KEYWORDS, Problem
 from ._solve import HS_SETTINGS
 
@@ -36,28 +35,21 @@ class ProblemFileError(HstrajError):
 
 
 def _load_mapping(path: Path) -> Dict[str, Any]:
+    suffix = path.suffix.lower()
+    if suffix not in (".toml", ".json"):
+        raise ProblemFileError(
+            f"{path}: unknown format {one_line(suffix, 40) or '(no extension)'!r}; use .toml or .json"
+        )
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path, "problem")
+        data = parse_toml(text, str(path), "problem") if suffix == ".toml" else parse_json(text, str(path), "problem")
     except OSError as err:
         raise ProblemFileError(f"{path}: cannot read: {err.strerror or err}") from None
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".toml":
-            if sys.version_info >= (3, 11):
-                import tomllib
-            else:  # pragma: no cover - Python < 3.11
-                import tomli as tomllib
-            return tomllib.loads(text)
-        if suffix == ".json":
-            data = json.loads(text)
-            if not isinstance(data, dict):
-                raise ProblemFileError(f"{path}: the top level must be an object, got {type(data).__name__}")
-            return data
-    except ValueError as err:  # json.JSONDecodeError and tomllib.TOMLDecodeError
-        if isinstance(err, ProblemFileError):
-            raise
-        raise ProblemFileError(f"{path}: not valid {suffix[1:].upper()}: {err}") from None
-    raise ProblemFileError(f"{path}: unknown format {suffix or '(no extension)'!r}; use .toml or .json")
+    except HstrajError as err:
+        raise ProblemFileError(str(err), quantity=err.quantity) from None
+    if not isinstance(data, dict):
+        raise ProblemFileError(f"{path}: the top level must be an object, got {type(data).__name__}")
+    return data
 
 
 def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
@@ -70,10 +62,10 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
     if not isinstance(solver, dict):
         raise ProblemFileError(f"{path}: 'solver' must be a table of settings, got {type(solver).__name__}")
     if not isinstance(units, str):
-        raise ProblemFileError(f"{path}: 'units' must be a string, got {units!r}")
+        raise ProblemFileError(f"{path}: 'units' must be a string, got {shown(units)}")
     for key, value in robot.items():
         if not isinstance(value, str):
-            raise ProblemFileError(f"{path}: '{key}' must be a path (a string), got {value!r}")
+            raise ProblemFileError(f"{path}: '{key}' must be a path (a string), got {shown(value)}")
     required = ("waypoints", "joint_names") if robot else REQUIRED_KEYS
     for key in required:
         if key not in data:
@@ -82,10 +74,12 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
     unknown = sorted(set(data) - PROBLEM_KEYS)
     if unknown:
         known = PROBLEM_KEYS | ROBOT_KEYS | {"solver", "units"}
-        raise ProblemFileError(f"{path}: unknown key '{unknown[0]}' (known: {', '.join(sorted(known))})")
+        raise ProblemFileError(f"{path}: unknown key {shown(unknown[0])} (known: {', '.join(sorted(known))})")
     unknown = sorted(set(solver) - SOLVER_KEYS)
     if unknown:
-        raise ProblemFileError(f"{path}: unknown key 'solver.{unknown[0]}' (known: {', '.join(sorted(SOLVER_KEYS))})")
+        raise ProblemFileError(
+            f"{path}: unknown key {shown('solver.' + unknown[0])} (known: {', '.join(sorted(SOLVER_KEYS))})"
+        )
     try:
         if robot:
             files = {key: path.parent / value for key, value in robot.items()}

@@ -9,7 +9,7 @@ import numpy as np
 
 from . import _core
 from ._core import Evaluation, Score
-from ._errors import invalid, wrong_type
+from ._errors import invalid, shown, wrong_type
 from ._validate import as_float, as_float_array, as_int, as_joint_vector
 
 if TYPE_CHECKING:
@@ -68,7 +68,7 @@ class Problem:
         n = points.shape[1]
         self._joint_names = None if joint_names is None else _joint_names(joint_names, n)
         if isinstance(free_knots, (str, bytes)) or np.ndim(free_knots) not in (0, 1):
-            raise wrong_type(f"free_knots must be an int or a sequence of ints, got {free_knots!r}", "free_knots")
+            raise wrong_type(f"free_knots must be an int or a sequence of ints, got {shown(free_knots)}", "free_knots")
         if np.ndim(free_knots) == 0:
             counts = [as_int("free_knots", free_knots)] * max(points.shape[0] - 1, 0)
         else:
@@ -133,7 +133,7 @@ class Problem:
         unknown = sorted(set(overrides) - PROBLEM_KEYWORDS)
         if unknown:
             raise wrong_type(
-                f"from_robot() got an unexpected keyword {unknown[0]!r} (it takes any keyword of Problem: "
+                f"from_robot() got an unexpected keyword {shown(unknown[0])} (it takes any keyword of Problem: "
                 f"{', '.join(sorted(PROBLEM_KEYWORDS))})",
                 unknown[0],
             )
@@ -332,11 +332,13 @@ PROBLEM_KEYWORDS = {
 def _joint_names(joint_names, n_joints: int) -> tuple:
     """`joint_names` as a tuple of N unique strings."""
     if isinstance(joint_names, (str, bytes)) or not hasattr(joint_names, "__iter__"):
-        raise wrong_type(f"joint_names must be a sequence of strings, got {joint_names!r}", "joint_names", joint_names)
+        raise wrong_type(
+            f"joint_names must be a sequence of strings, got {shown(joint_names)}", "joint_names", joint_names
+        )
     names = tuple(joint_names)
     for j, name in enumerate(names):
         if not isinstance(name, str) or not name:
-            raise wrong_type(f"joint_names[{j}] must be a non-empty string, got {name!r}", "joint_names", name)
+            raise wrong_type(f"joint_names[{j}] must be a non-empty string, got {shown(name)}", "joint_names", name)
     if len(names) != n_joints:
         raise invalid(
             f"joint_names must have one name per joint ({n_joints}, the waypoints' columns), got {len(names)}",
@@ -345,7 +347,7 @@ def _joint_names(joint_names, n_joints: int) -> tuple:
         )
     repeated = sorted({name for name in names if names.count(name) > 1})
     if repeated:
-        raise invalid(f"joint_names must be unique; {repeated[0]!r} is repeated", "joint_names", value=repeated[0])
+        raise invalid(f"joint_names must be unique; {shown(repeated[0])} is repeated", "joint_names", value=repeated[0])
     return names
 
 

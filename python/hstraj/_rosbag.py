@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 
-from ._errors import invalid, wrong_type
+from ._errors import invalid, shown, wrong_type
 
 if TYPE_CHECKING:
     from ._trajectory import Trajectory
@@ -38,12 +38,12 @@ def check_topic(topic) -> str:
     starting with a digit, no empty token (the rules of rcl's topic name validation that
     apply to a fully qualified name, without substitutions)."""
     if not isinstance(topic, str):
-        raise wrong_type(f"topic must be a string, got {topic!r}", "topic", topic)
+        raise wrong_type(f"topic must be a string, got {shown(topic)}", "topic", topic)
     tokens = topic[1:].split("/") if topic.startswith("/") else topic.split("/")
     for token in tokens:
         if not token or token[0].isdigit() or not all(c.isascii() and (c.isalnum() or c == "_") for c in token):
             raise invalid(
-                f"topic {topic!r} is not a valid ROS 2 topic name (tokens of letters, digits and underscores, "
+                f"topic {shown(topic)} is not a valid ROS 2 topic name (tokens of letters, digits and underscores, "
                 "separated by '/', none empty or starting with a digit)",
                 "topic",
                 value=topic,

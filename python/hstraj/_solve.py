@@ -13,7 +13,7 @@ import numpy as np
 from . import _ipopt
 from ._continuation import continuation, insert_knots, interrupted_as, longest
 from ._core import HarmonyConfig, SearchRun
-from ._errors import invalid, wrong_type
+from ._errors import invalid, shown, wrong_type
 from ._ipopt import solve_ipopt
 from ._native import solve_native
 from ._problem import Problem
@@ -51,7 +51,8 @@ HS_SETTINGS = (
 def check_method(method) -> None:
     """`method` is one of `METHODS`, else `InvalidArgumentError` naming it."""
     if method not in METHODS:
-        raise invalid(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}", "method", value=method)
+        choices = ", ".join(map(repr, METHODS))
+        raise invalid(f"method must be one of {choices}, got {shown(method)}", "method", value=method)
 
 
 def solve(
@@ -163,14 +164,15 @@ def _dispatch(problem: Problem, method, *, config, given: Dict[str, Any], time_l
         ]
         if extra:
             raise invalid(
-                f"{extra[0]} does not apply to method={method!r} (it is a Harmony Search setting; {method!r} takes x0)",
+                f"{extra[0]} does not apply to method={shown(method)} "
+                f"(it is a Harmony Search setting; {shown(method)} takes x0)",
                 extra[0],
                 value=method,
             )
         return _local(problem, method, x0)
     if x0 is not None:
         raise invalid(
-            f"x0 is the start of method='sqp' or 'ipopt'; method={method!r} does not take one", "x0", value=method
+            f"x0 is the start of method='sqp' or 'ipopt'; method={shown(method)} does not take one", "x0", value=method
         )
     if config is None:
         settings = HarmonyConfig(**given)

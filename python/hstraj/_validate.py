@@ -11,7 +11,7 @@ import numbers
 
 import numpy as np
 
-from ._errors import invalid, wrong_type
+from ._errors import invalid, shown, wrong_type
 
 
 def _is_ragged(value) -> bool:
@@ -57,12 +57,12 @@ def as_joint_vector(name: str, value, n_joints: int) -> np.ndarray:
 def as_float(name: str, value) -> float:
     """A real number (not a bool); its range is the core's to check."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise wrong_type(f"{name} must be a real number, got {value!r} ({type(value).__name__})", name, value)
+        raise wrong_type(f"{name} must be a real number, got {shown(value)} ({type(value).__name__})", name, value)
     return float(value)
 
 
 def as_int(name: str, value) -> int:
     """An integer (not a bool: `seeds=True` is a mistake)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise wrong_type(f"{name} must be an integer, got {value!r} ({type(value).__name__})", name, value)
+        raise wrong_type(f"{name} must be an integer, got {shown(value)} ({type(value).__name__})", name, value)
     return int(value)
