@@ -29,7 +29,7 @@ def test_csv_columns_and_rows(result, tmp_path):
 
 def test_json_round_trip(result, tmp_path):
     text = result.to_json()
-    back = hstraj.Result.from_json(text)
+    back = hstraj.Result.from_json_text(text)
     assert back == result
     assert np.array_equal(back.intervals, result.intervals)
     path = tmp_path / "r.json"
@@ -38,7 +38,7 @@ def test_json_round_trip(result, tmp_path):
     data = json.loads(text)
     assert data["summary"]["total_time"] == result.total_time and data["summary"]["feasible"] is True
     with pytest.raises(ValueError, match="not an hstraj result"):
-        hstraj.Result.from_json('{"format": "something else"}')
+        hstraj.Result.from_json_text('{"format": "something else"}')
 
 
 def test_joint_trajectory_shape(result):

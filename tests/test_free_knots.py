@@ -53,7 +53,7 @@ def test_free_knot_results_carry_their_positions(paper_free):
 
 def test_free_knot_results_round_trip(paper_free, tmp_path):
     r = paper_free[1]
-    back = hstraj.Result.from_json(r.to_json())
+    back = hstraj.Result.from_json_text(r.to_json())
     assert back == r and np.array_equal(back.free_positions, r.free_positions)
     assert pickle.loads(pickle.dumps(r)) == r
     assert pickle.loads(pickle.dumps(r.problem)) == r.problem

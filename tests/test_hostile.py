@@ -174,3 +174,90 @@ def test_xml_entities_are_refused(tmp_path):
     path.write_text('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaa">]><robot name="r">&a;</robot>')
     with pytest.raises(InvalidArgumentError, match="entity"):
         hstraj.Problem.from_robot(W, J, urdf=path, max_jerk=15)
+
+
+# -- result files: a schema, every key checked, path and text kept apart ------------------
+
+
+@pytest.fixture(scope="module")
+def result_state():
+    import json
+
+    return json.loads(hstraj.solve(P, method="hs", iterations=2000, runs=2).to_json())
+
+
+def mutated(state, path, value):
+    import copy
+
+    out = copy.deepcopy(state)
+    target = out
+    for key in path[:-1]:
+        target = target[key]
+    if value is KeyError:
+        del target[path[-1]]
+    else:
+        target[path[-1]] = value
+    return out
+
+
+@pytest.mark.parametrize(
+    "path, value, key",
+    [
+        (("runs",), 5, "runs"),
+        (("status",), "bogus", "status"),
+        (("method",), "nope", "method"),
+        (("nit",), -5, "nit"),
+        (("nit",), True, "nit"),
+        (("intervals",), ["1", "2", "3", "4", "5"], "intervals"),
+        (("intervals",), [1.0, 2.0], "intervals"),
+        (("history",), KeyError, "history"),
+        (("problem",), KeyError, "problem"),
+        (("problem",), [], "problem"),
+        (("runs", 0, "nfev"), "x", "runs[0].nfev"),
+        (("runs", 1, "seed"), -1, "runs[1].seed"),
+        (("version",), True, "version"),
+        (("settings",), 3, "settings"),
+    ],
+)
+def test_a_bad_key_in_a_result_file_is_named(result_state, path, value, key):
+    import json
+
+    with pytest.raises(InvalidArgumentError, match=key.replace("[", r"\[")) as err:
+        hstraj.Result.from_json_text(json.dumps(mutated(result_state, path, value)))
+    assert err.value.quantity == key
+
+
+def test_a_bad_problem_in_a_result_file_is_named(result_state):
+    import json
+
+    state = mutated(result_state, ("problem", "max_velocity"), [1.0, -1.0, 1.0, 1.0, 1.0, 1.0])
+    with pytest.raises(InvalidArgumentError, match="key 'problem'.*max_velocity") as err:
+        hstraj.Result.from_json_text(json.dumps(state))
+    assert err.value.quantity == "problem.max_velocity"
+    with pytest.raises(InvalidArgumentError, match="problem"):
+        hstraj.Result.from_json_text(json.dumps(mutated(result_state, ("problem", "colour"), 1)))
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["garbage", '{"format": "hstraj.result", "intervals"', '{"format": "hstraj.result"}', "[" * 100_000, "[1, 2]", ""],
+)
+def test_garbage_result_text_is_an_invalid_argument(text):
+    with pytest.raises(InvalidArgumentError):
+        hstraj.Result.from_json_text(text)
+
+
+def test_from_json_takes_a_path_and_from_json_text_takes_text(tmp_path, result_state):
+    import json
+
+    with pytest.raises(InvalidArgumentError, match="from_json_text"):
+        hstraj.Result.from_json("[1, 2]")
+    bad = tmp_path / "r.json"
+    bad.write_bytes(b'{"format": "hstraj.result", "x": "\xff"}')
+    with pytest.raises(InvalidArgumentError, match="not UTF-8"):
+        hstraj.Result.from_json(bad)
+    good = tmp_path / "good.json"
+    good.write_text(json.dumps(result_state))
+    assert hstraj.Result.from_json(str(good)) == hstraj.Result.from_json_text(json.dumps(result_state))
+    with pytest.raises(hstraj.ArgumentTypeError):
+        hstraj.Result.from_json_text(b"{}")

@@ -77,7 +77,7 @@ def test_status_is_a_string_enum():
 
 
 def test_result_pickles_and_round_trips_json_with_its_status(hs_result):
-    for back in (pickle.loads(pickle.dumps(hs_result)), hstraj.Result.from_json(hs_result.to_json())):
+    for back in (pickle.loads(pickle.dumps(hs_result)), hstraj.Result.from_json_text(hs_result.to_json())):
         assert back == hs_result
         assert back.status is hstraj.Status.COMPLETED and back.nfev == hs_result.nfev
 
@@ -89,7 +89,7 @@ def test_version_1_json_still_reads(hs_result):
     for key in ("status", "message", "nit", "nfev"):
         del state[key]
     state.update(version=1, iterations=hs_result.nit)
-    back = hstraj.Result.from_json(json.dumps(state))
+    back = hstraj.Result.from_json_text(json.dumps(state))
     assert back.status is hstraj.Status.COMPLETED and back.nit == hs_result.nit
     assert np.array_equal(back.x, hs_result.x)
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Dict, Tuple
 
-from ._errors import HstrajError, one_line, shown
+from ._errors import HstrajError, invalid, one_line, shown
 from ._files import parse_json, parse_toml, read_text
 from ._problem import PROBLEM_KEYWORDS, Problem
 from ._solve import HS_SETTINGS
@@ -112,6 +112,14 @@ def problem_to_dict(problem: Problem) -> Dict[str, Any]:
 
 
 def problem_from_dict(data: Dict[str, Any]) -> Problem:
+    """The problem of `problem_to_dict`'s mapping; a key `Problem` does not take, or a
+    missing one, raises `InvalidArgumentError` naming it."""
+    unknown = sorted(set(data) - PROBLEM_KEYS)
+    if unknown:
+        raise invalid(f"unknown key {shown(unknown[0])} (known: {', '.join(sorted(PROBLEM_KEYS))})", unknown[0])
+    missing = [key for key in REQUIRED_KEYS if key not in data]
+    if missing:
+        raise invalid(f"missing key {missing[0]!r}", missing[0])
     arguments = dict(data)
     return Problem(
         arguments.pop("waypoints"),

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import enum
 import json
-import os
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
@@ -15,11 +14,16 @@ from typing import Any, Iterable, Mapping, Optional, Tuple
 import numpy as np
 
 from ._core import FEASIBILITY_TOLERANCE, Evaluation
-from ._errors import invalid
+from ._errors import HstrajError, invalid, wrong_type
 from ._problem import Problem
 from ._trajectory import Trajectory
 
 __all__ = ["Result", "Status"]
+
+
+#: The names a result's `method` can have: the methods of `solve`, and the back ends and
+#: strategies whose results a solve keeps (in `runs`, or as the result of a level).
+RESULT_METHODS = ("auto", "hs", "sqp", "ipopt", "hybrid", "native", "continuation")
 
 
 class Status(str, enum.Enum):
@@ -249,39 +253,90 @@ class Result:
         return text
 
     @classmethod
-    def from_json(cls, source) -> "Result":
-        """A `Result` from `to_json` output: a JSON string or a path to a file (format
-        versions 1 and 2)."""
-        from ._io import problem_from_dict
+    def from_json(cls, path) -> "Result":
+        """A `Result` from a file that `to_json` wrote (format versions 1 and 2); for JSON
+        text, `from_json_text`. Every key is checked: a file that is not such a result
+        raises `InvalidArgumentError` naming the key (`quantity` is it, e.g. ``"runs[0].nit"``);
+        one that cannot be opened raises its `OSError`."""
+        from ._files import read_text
 
-        text = source
-        if isinstance(source, os.PathLike) or (isinstance(source, str) and not source.lstrip().startswith("{")):
-            with open(source, encoding="utf-8") as f:
-                text = f.read()
-        data = json.loads(text)
-        if not isinstance(data, dict) or data.get("format") != cls.FORMAT:
-            raise invalid(f"not an hstraj result (expected format {cls.FORMAT!r})", "source")
-        return cls._from_state(problem_from_dict(data["problem"]), data)
+        if isinstance(path, str) and path.lstrip()[:1] in ("{", "["):
+            raise invalid("from_json takes a path; for JSON text use Result.from_json_text", "path")
+        return cls._from_parsed(read_text(path, "path"), str(path))
 
     @classmethod
-    def _from_state(cls, problem: Problem, data: dict) -> "Result":
-        free = np.array(data.get("free_positions", []), dtype=np.float64).ravel()
-        return cls(
-            problem,
-            np.concatenate([np.array(data["intervals"], dtype=np.float64), free]),
-            method=data["method"],
-            # Version 1 had neither status nor message nor nfev; its runs had completed.
-            status=data.get("status", Status.COMPLETED),
-            message=data.get("message", ""),
-            nit=data.get("nit", data.get("iterations", 0)),
-            nfev=data.get("nfev", 0),
-            history=data["history"],
-            history_iterations=data["history_iterations"],
-            seed=data["seed"],
-            wall_time=data["wall_time"],
-            runs=tuple(cls._from_state(problem, r) for r in data["runs"]),
-            settings=data["settings"],
+    def from_json_text(cls, text: str) -> "Result":
+        """A `Result` from the JSON text `to_json` returns (see `from_json`)."""
+        if not isinstance(text, str):
+            raise wrong_type(f"text must be a str, got {type(text).__name__}", "text")
+        return cls._from_parsed(text, "JSON text")
+
+    @classmethod
+    def _from_parsed(cls, text: str, source: str) -> "Result":
+        from ._files import parse_json
+        from ._io import problem_from_dict
+        from ._schema import Reader, integer_in, mapping
+
+        data = parse_json(text, source, "text" if source == "JSON text" else "path")
+        if not isinstance(data, dict) or data.get("format") != cls.FORMAT:
+            raise invalid(f"{source}: not an hstraj result (expected format {cls.FORMAT!r})", "format")
+        reader = Reader(data, source)
+        version = reader.get("version", integer_in((1, 2)))
+        arguments = reader.get("problem", mapping)
+        try:
+            problem = problem_from_dict(arguments)
+        except HstrajError as err:
+            raise invalid(f"{source}: key 'problem': {err}", f"problem.{err.quantity}", value=err.value) from None
+        return cls._from_reader(problem, reader, version)
+
+    @classmethod
+    def _from_reader(cls, problem: Problem, reader, version: int, depth: int = 0) -> "Result":
+        from ._schema import (
+            count,
+            counts_list,
+            mapping,
+            number,
+            numbers_list,
+            objects_list,
+            one_of,
+            optional_count,
+            rows_of_numbers,
+            text,
         )
+
+        intervals = reader.get("intervals", numbers_list)
+        free = reader.get("free_positions", rows_of_numbers, [])
+        if len(intervals) != problem.n_intervals:
+            raise reader.error("intervals", f"must have {problem.n_intervals} entries", len(intervals))
+        if np.shape(free) not in ((problem.n_free, problem.n_joints), (0,)) or (problem.n_free and not free):
+            raise reader.error("free_positions", f"must be {problem.n_free} rows of {problem.n_joints}", np.shape(free))
+        history = reader.get("history", numbers_list)
+        history_iterations = reader.get("history_iterations", counts_list)
+        if len(history) != len(history_iterations):
+            raise reader.error("history_iterations", f"must have as many entries as history ({len(history)})")
+        # A result's runs are results without runs of their own.
+        runs = reader.nested_list("runs") if depth == 0 else []
+        if depth > 0 and reader.get("runs", objects_list, []):
+            raise reader.error("runs", "must be empty in a run")
+        x = np.concatenate([np.array(intervals, dtype=np.float64), np.array(free, dtype=np.float64).ravel()])
+        fields = dict(
+            method=reader.get("method", one_of(RESULT_METHODS)),
+            # Version 1 had neither status nor message nor nfev; its runs had completed.
+            status=reader.get("status", one_of(tuple(s.value for s in Status)), Status.COMPLETED),
+            message=reader.get("message", text, ""),
+            nit=reader.get("nit", count) if "nit" in reader.data else reader.get("iterations", count, 0),
+            nfev=reader.get("nfev", count, 0),
+            history=history,
+            history_iterations=history_iterations,
+            seed=reader.get("seed", optional_count),
+            wall_time=reader.get("wall_time", number),
+            runs=tuple(cls._from_reader(problem, run, version, depth + 1) for run in runs),
+            settings=reader.get("settings", mapping),
+        )
+        try:
+            return cls(problem, x, **fields)
+        except HstrajError as err:  # intervals the problem refuses (not positive, ...)
+            raise invalid(f"{reader.source}: {reader.prefix}{err}", f"{reader.prefix}{err.quantity}") from None
 
     # -- Python protocol ---------------------------------------------------------------
     def __eq__(self, other) -> bool:
