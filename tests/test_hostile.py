@@ -261,3 +261,145 @@ def test_from_json_takes_a_path_and_from_json_text_takes_text(tmp_path, result_s
     assert hstraj.Result.from_json(str(good)) == hstraj.Result.from_json_text(json.dumps(result_state))
     with pytest.raises(hstraj.ArgumentTypeError):
         hstraj.Result.from_json_text(b"{}")
+
+
+# -- batches: nothing lost, nothing hangs, the same bits -----------------------------------
+
+
+def perturbed(count, seed=0):
+    rng = np.random.default_rng(seed)
+    return [
+        hstraj.Problem(
+            P.waypoints + rng.uniform(-20, 20, P.waypoints.shape), P.max_velocity, P.max_acceleration, P.max_jerk
+        )
+        for _ in range(count)
+    ]
+
+
+def test_solve_many_gives_the_bits_of_solve(monkeypatch):
+    # Workers and this process solve with one BLAS thread each (`hstraj._blas`): 35 of 40
+    # results differed by up to 8.9e-16 when only the workers did.
+    monkeypatch.setattr(hstraj._batch, "POOL_START_UP", 0.0)
+    problems = perturbed(40)
+    here = [hstraj.solve(p) for p in problems]
+    there = hstraj.solve_many(problems)
+    assert [r.x.tobytes() for r in there] == [r.x.tobytes() for r in here]
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(2) as pool:
+        threads = hstraj.solve_many(problems[:8], executor=pool, method="sqp", batch_size=1)
+    assert [r.x.tobytes() for r in threads] == [hstraj.solve(p, method="sqp").x.tobytes() for p in problems[:8]]
+
+
+class KillsItsWorker(hstraj.Problem):
+    """A problem whose unpickling ends the process that unpickles it: a worker that dies
+    whenever it gets this problem's batch."""
+
+    def __reduce__(self):
+        import os
+
+        return (os._exit, (9,))
+
+
+def test_a_batch_that_kills_its_worker_costs_only_its_own_problems(monkeypatch):
+    from concurrent.futures.process import BrokenProcessPool
+
+    monkeypatch.setattr(hstraj._batch, "POOL_START_UP", 0.0)
+    problems = perturbed(12)
+    problems[5] = KillsItsWorker(P.waypoints, P.max_velocity, P.max_acceleration, P.max_jerk)
+    outcomes = hstraj.solve_many(problems, method="sqp", batch_size=1)
+    assert isinstance(outcomes[5], BrokenProcessPool)
+    others = [o for i, o in enumerate(outcomes) if i != 5]
+    assert all(isinstance(o, hstraj.Result) and o.feasible for o in others)
+    assert [o.problem for o in others] == [p for i, p in enumerate(problems) if i != 5]
+
+
+#: The start of a script run in its own process: `problems(count)` perturbed paper problems,
+#: and `when_the_pool_runs(seconds, act)`, which calls `act` that long after the first
+#: worker process started, on a thread of its own.
+SCRIPT_PRELUDE = """
+import multiprocessing, os, signal, sys, threading, time
+import numpy as np
+import hstraj
+
+def problems(count):
+    rng = np.random.default_rng(0)
+    P = hstraj.paper_problem()
+    return [hstraj.Problem(P.waypoints + rng.uniform(-20, 20, P.waypoints.shape), P.max_velocity,
+                           P.max_acceleration, P.max_jerk) for _ in range(count)]
+
+def when_the_pool_runs(seconds, act):
+    def wait_and_act():
+        while not multiprocessing.active_children():
+            time.sleep(0.01)
+        time.sleep(seconds)
+        act()
+    threading.Thread(target=wait_and_act, daemon=True).start()
+"""
+
+RUN_AND_KILL_ONE_WORKER = (
+    SCRIPT_PRELUDE
+    + """
+if __name__ == "__main__":
+    when_the_pool_runs(1.0, lambda: os.kill(multiprocessing.active_children()[0].pid, signal.SIGKILL))
+    outcomes = hstraj.solve_many(problems(400))
+    print(sum(isinstance(o, hstraj.Result) for o in outcomes), len(outcomes))
+"""
+)
+
+
+def run_script(tmp_path, text, *args, timeout=300):
+    import subprocess
+    import sys
+
+    script = tmp_path / "script.py"
+    script.write_text(text)
+    return subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True, timeout=timeout)
+
+
+def test_a_worker_killed_mid_batch_loses_nothing(tmp_path):
+    # One worker SIGKILLed a second into 400 problems: its batch and every batch not yet
+    # finished run again on a fresh pool (it lost 399 of 400 before).
+    done = run_script(tmp_path, RUN_AND_KILL_ONE_WORKER)
+    assert done.stdout.split() == ["400", "400"], done.stderr[-2000:]
+
+
+INTERRUPT_A_BATCH = (
+    SCRIPT_PRELUDE
+    + """
+sent = None
+
+def interrupt():
+    global sent
+    sent = time.perf_counter()
+    os.kill(os.getpid(), signal.SIGINT)
+
+if __name__ == "__main__":
+    problems = problems(2000)
+    when_the_pool_runs(1.5, interrupt)
+    try:
+        hstraj.solve_many(problems)
+    except KeyboardInterrupt as err:
+        waited = time.perf_counter() - sent
+        results = err.results
+        finished = [i for i, r in enumerate(results) if r is not None]
+        in_place = all(results[i].problem == problems[i] for i in finished)
+        print(len(results), len(finished) > 0, len(finished) < 2000, in_place, round(waited, 3))
+        for _ in range(200):  # reaped within 2 s at most
+            if not multiprocessing.active_children():
+                break
+            time.sleep(0.01)
+        print("alive", len(multiprocessing.active_children()))
+"""
+)
+
+
+def test_ctrl_c_in_solve_many_stops_the_workers_and_keeps_what_finished(tmp_path):
+    done = run_script(tmp_path, INTERRUPT_A_BATCH)
+    lines = done.stdout.splitlines()
+    assert len(lines) == 2, (done.stdout, done.stderr[-2000:])
+    count, some, not_all, in_place, waited = lines[0].split()
+    assert (count, some, not_all, in_place) == ("2000", "True", "True", "True")
+    # Terminated, not waited for (5.3 s before); the target, 0.5 s, is for the benchmark.
+    assert float(waited) < 2.5, waited
+    assert lines[1] == "alive 0"

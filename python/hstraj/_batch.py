@@ -4,17 +4,20 @@
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import multiprocessing
 import os
 import time
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
-from typing import Any, Dict, Generator, Iterable, List, Optional, Sequence, Union
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Union
 
 from ._errors import invalid, shown, wrong_type
 from ._problem import Problem
 from ._result import Result
 from ._solve import check_method, solve
+from ._validate import as_flag
 
 Outcome = Union[Result, Exception]
 
@@ -29,17 +32,6 @@ BATCHES_PER_WORKER = 8
 #: casadi): 0.72-1.22 s, median 0.76, with CI running beside it; 0.58 s in a quieter run.
 #: Below this much work `solve_many` solves here instead (BENCHMARKS.md, "Many problems").
 POOL_START_UP = 0.6
-
-
-def _one_thread_per_worker() -> None:
-    """The pool's initializer: one BLAS thread per worker process. Each worker is one of the
-    cores already; with numpy's OpenBLAS starting a thread per core in every worker, SLSQP's
-    small dense solves fought over the cores: 200 paper-size problems took 9.1 s on 2 workers
-    instead of 1.5 s (BENCHMARKS.md, "Many problems"). Dask's workers do the same through
-    their environment. threadpoolctl sets it at run time, after numpy has loaded."""
-    from threadpoolctl import threadpool_limits
-
-    threadpool_limits(1)
 
 
 def _solve_batch(problems: Sequence[Problem], options: Dict[str, Any]) -> List[Outcome]:
@@ -93,14 +85,10 @@ def _local_pool(method: Optional[str], workers: int) -> Executor:
     10.5 s on threads, 7.9 s in a loop). BENCHMARKS.md, "Many problems"."""
     if method == "hs":
         return ThreadPoolExecutor(max_workers=workers)
-    return ProcessPoolExecutor(
-        max_workers=workers, mp_context=multiprocessing.get_context("spawn"), initializer=_one_thread_per_worker
-    )
-
-
-def _advance(bar, count: int):
-    """A done-callback that moves the progress bar by one batch."""
-    return lambda _future: bar.update(count)
+    # Each worker's solves use one BLAS thread, as every solve does (`_blas`): a thread per
+    # core in every worker fought over the cores (200 paper-size problems: 9.1 s instead of
+    # 1.5 s on 2 workers, BENCHMARKS.md, "Many problems").
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
 
 
 def solve_many(
@@ -124,19 +112,33 @@ def solve_many(
         ``if __name__ == "__main__":`` guard.
     raise_errors : by default a problem whose solve raises gets that error (an
         `HstrajError`, say) in its place in the list, and the others are solved all the same;
-        a task that fails as a whole (a worker process that died, a cluster that lost it)
-        gives its error to each problem of its batch. True raises the first such error, in
-        the problems' order, instead.
+        a task that fails as a whole (a cluster that lost it) gives its error to each
+        problem of its batch. True raises the first such error, in the problems' order,
+        instead.
     batch_size : problems per task (default: the problems spread over 8 tasks per worker):
         larger batches cost less per problem, smaller ones balance the load better.
     progress : a tqdm bar over the problems.
     **solve_options : any keyword of `hstraj.solve` (``method=``, ``iterations=``, ...).
 
-    Results come back as the problems were solved on the workers: the same values as a
-    `solve` call here, with their own wall times. Without an executor, a batch so small that
+    Results come back as the problems were solved on the workers: the same values and bits
+    as a `solve` call here (every solve uses one BLAS thread), with their own wall times.
+
+    A worker process of the default pool that dies (killed, out of memory) breaks the pool,
+    and every batch not finished is lost with it: those batches run again on a fresh pool,
+    and what a second pool loses runs batch by batch, each on a pool of its own, so that
+    only a batch that kills its worker twice gets `BrokenProcessPool` (each of its problems).
+    Ctrl-C terminates the workers (it does not wait for their batches) and raises
+    `KeyboardInterrupt` with ``results``: every finished outcome in its problem's place and
+    None for the others. (On an executor of your own, retries are the executor's: Dask
+    re-runs the tasks of a lost worker.) Without an executor, a batch so small that
     starting worker processes would cost more than it saves (the first problem, timed here,
     says so) is solved in this process.
     """
+    if isinstance(problems, Problem) or not hasattr(problems, "__iter__"):
+        raise wrong_type(
+            f"solve_many takes an iterable of problems, got {type(problems).__name__} (for one problem: solve)",
+            "problems",
+        )
     problems = list(problems)
     for i, problem in enumerate(problems):
         if not isinstance(problem, Problem):
@@ -148,70 +150,150 @@ def solve_many(
         )
     if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
         raise invalid(f"batch_size must be a positive int, got {shown(batch_size)}", "batch_size", value=batch_size)
+    raise_errors = as_flag("raise_errors", raise_errors)
     if not problems:
         return []
     bar = None
-    if progress:
+    if as_flag("progress", progress):
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(problems), unit="problem")
-    chunks = _outcomes_in_order(problems, executor, batch_size, solve_options, bar)
+    done = _Finished(len(problems), bar)
     try:
-        outcomes: List[Outcome] = []
-        for chunk in chunks:
-            for outcome in chunk:
-                if raise_errors and isinstance(outcome, Exception):
-                    raise outcome
-                outcomes.append(outcome)
-        return outcomes
+        _solve_all(problems, executor, batch_size, solve_options, done, raise_errors)
+    except KeyboardInterrupt:
+        interrupted = KeyboardInterrupt("hstraj.solve_many interrupted; what finished is in .results")
+        interrupted.results = list(done.outcomes)  # type: ignore[attr-defined]
+        raise interrupted from None
     finally:
-        chunks.close()  # an early exit (an error raised, Ctrl-C) shuts the pool down now
         if bar is not None:
             bar.close()
+    return list(done.outcomes)
 
 
-def _outcomes_in_order(
-    problems: List[Problem], executor: Optional[Executor], batch_size: Optional[int], options: Dict[str, Any], bar
-) -> Generator[List[Outcome], None, None]:
-    """The outcomes, a batch at a time, in the problems' order. Without an executor, for the
-    methods that would start a process pool, the first problem is solved here and timed: when
-    the rest would take less than the pool's start-up, they are solved here too."""
+class _Finished:
+    """The outcome of every problem finished so far (None for the others), in the
+    problems' order, and the progress bar over them."""
+
+    def __init__(self, count: int, bar) -> None:
+        self.outcomes: List[Optional[Outcome]] = [None] * count
+        self.bar = bar
+
+    def record(self, start: int, outcomes: List[Outcome], raise_errors: bool) -> None:
+        self.outcomes[start : start + len(outcomes)] = outcomes
+        if self.bar is not None:
+            self.bar.update(len(outcomes))
+        if raise_errors:
+            self.raise_first()
+
+    def raise_first(self) -> None:
+        """The first error of the outcomes, in the problems' order, once every outcome
+        before it is known (`raise_errors=True`)."""
+        for outcome in self.outcomes:
+            if outcome is None:
+                return
+            if isinstance(outcome, Exception):
+                raise outcome
+
+
+def _solve_all(
+    problems: List[Problem],
+    executor: Optional[Executor],
+    batch_size: Optional[int],
+    options: Dict[str, Any],
+    done: _Finished,
+    raise_errors: bool,
+) -> None:
+    """Every problem's outcome into `done`. Without an executor, for the methods that would
+    start a process pool, the first problem is solved here and timed: when the rest would
+    take less than the pool's start-up, they are solved here too."""
     workers = _workers(executor)
-    rest = problems
+    first = 0
     if executor is None and options.get("method") != "hs" and workers > 1:
         began = time.perf_counter()
-        yield _advanced(bar, _solve_batch(problems[:1], options))
-        rest = problems[1:]
-        if (time.perf_counter() - began) * len(rest) <= POOL_START_UP:
-            for problem in rest:
-                yield _advanced(bar, _solve_batch([problem], options))
+        done.record(0, _solve_batch(problems[:1], options), raise_errors)
+        first = 1
+        if (time.perf_counter() - began) * (len(problems) - 1) <= POOL_START_UP:
+            for i in range(1, len(problems)):
+                done.record(i, _solve_batch([problems[i]], options), raise_errors)
             return
-        if not rest:
+    rest = len(problems) - first
+    if rest == 0:
+        return
+    size = batch_size or max(1, -(-rest // (BATCHES_PER_WORKER * workers)))
+    starts = list(range(first, len(problems), size))
+    batches = {start: problems[start : start + size] for start in starts}
+    if executor is not None:
+        _run_round(executor, starts, batches, options, done, raise_errors)
+        return
+    method = options.get("method")
+    # A worker that dies breaks the whole pool, and every batch not finished gets
+    # BrokenProcessPool. Those batches run again on a fresh pool; what a second pool loses
+    # runs batch by batch, each alone on its own, so that only a batch that kills its
+    # worker twice gets the error (a pool does not say which batch its dead worker ran).
+    lost = starts
+    for _attempt in range(2):
+        if not lost:
             return
-    size = batch_size or max(1, -(-len(rest) // (BATCHES_PER_WORKER * workers)))
-    batches = [rest[i : i + size] for i in range(0, len(rest), size)]
-    pool = _local_pool(options.get("method"), min(workers, len(batches))) if executor is None else executor
-    futures: List[Future] = []
+        with _own_pool(method, min(workers, len(lost))) as pool:
+            lost = _run_round(pool, lost, batches, options, done, raise_errors, keep_broken=False)
+    for start in lost:
+        with _own_pool(method, 1) as pool:
+            _run_round(pool, [start], batches, options, done, raise_errors)
+
+
+def _run_round(
+    pool: Executor,
+    starts: List[int],
+    batches: Dict[int, List[Problem]],
+    options: Dict[str, Any],
+    done: _Finished,
+    raise_errors: bool,
+    keep_broken: bool = True,
+) -> List[int]:
+    """The batches at `starts` on `pool`, each outcome recorded as it finishes (a failed task
+    gives its error to each of its problems). Returns the batches lost to a broken process
+    pool, which are recorded as such only when `keep_broken`."""
+    futures = {pool.submit(_solve_batch, batches[start], options): start for start in starts}
+    lost: List[int] = []
     try:
-        futures = [pool.submit(_solve_batch, batch, options) for batch in batches]
-        if bar is not None:
-            for future, batch in zip(futures, batches):
-                future.add_done_callback(_advance(bar, len(batch)))
-        for future, batch in zip(futures, batches):
+        for future in as_completed(futures):
+            start = futures[future]
             try:
-                yield future.result()
-            except Exception as err:  # noqa: BLE001 - the task itself failed (a worker died, ...)
-                # Its problems get that error; the other batches' results are kept.
-                yield [err] * len(batch)
+                outcomes = future.result()
+            except BrokenProcessPool as err:
+                if not keep_broken:
+                    lost.append(start)
+                    continue
+                outcomes = [err] * len(batches[start])
+            except Exception as err:  # noqa: BLE001 - the task itself failed (a worker lost, ...)
+                outcomes = [err] * len(batches[start])
+            done.record(start, outcomes, raise_errors)
     finally:
         for future in futures:
             future.cancel()
-        if executor is None:
-            pool.shutdown(wait=True, cancel_futures=True)
+    return sorted(lost)
 
 
-def _advanced(bar, outcomes: List[Outcome]) -> List[Outcome]:
-    """`outcomes`, after moving the progress bar (if any) by their number."""
-    if bar is not None:
-        bar.update(len(outcomes))
-    return outcomes
+@contextlib.contextmanager
+def _own_pool(method: Optional[str], workers: int) -> Iterator[Executor]:
+    """A local pool (`_local_pool`) that is gone when the block is left: its processes are
+    terminated, not waited for, when the block is left early (Ctrl-C, an error raised)."""
+    pool = _local_pool(method, workers)
+    try:
+        yield pool
+    except BaseException:
+        _terminate(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _terminate(pool: Executor) -> None:
+    """Stops `pool` at once: its worker processes killed, its queued tasks cancelled."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    for process in processes:
+        process.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    # Reaped, so that none outlives the call: a terminated worker exits in milliseconds.
+    for process in processes:
+        process.join(timeout=1.0)

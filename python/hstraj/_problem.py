@@ -9,8 +9,8 @@ import numpy as np
 
 from . import _core
 from ._core import Evaluation, Score
-from ._errors import invalid, shown, wrong_type
-from ._validate import as_float, as_float_array, as_int, as_joint_vector
+from ._errors import shown, wrong_type
+from ._validate import as_float, as_float_array, as_int, as_joint_names, as_joint_vector
 
 if TYPE_CHECKING:
     from ._trajectory import Trajectory
@@ -66,7 +66,7 @@ class Problem:
     ) -> None:
         points = as_float_array("waypoints", waypoints, 2)
         n = points.shape[1]
-        self._joint_names = None if joint_names is None else _joint_names(joint_names, n)
+        self._joint_names = None if joint_names is None else as_joint_names(joint_names, n)
         if isinstance(free_knots, (str, bytes)) or np.ndim(free_knots) not in (0, 1):
             raise wrong_type(f"free_knots must be an int or a sequence of ints, got {shown(free_knots)}", "free_knots")
         if np.ndim(free_knots) == 0:
@@ -129,7 +129,7 @@ class Problem:
         from ._robot import robot_limits
 
         points = as_float_array("waypoints", waypoints, 2)
-        names = _joint_names(joint_names, points.shape[1])
+        names = as_joint_names(joint_names, points.shape[1])
         unknown = sorted(set(overrides) - PROBLEM_KEYWORDS)
         if unknown:
             raise wrong_type(
@@ -327,28 +327,6 @@ PROBLEM_KEYWORDS = {
     "jerk_weight",
     "free_knots",
 }
-
-
-def _joint_names(joint_names, n_joints: int) -> tuple:
-    """`joint_names` as a tuple of N unique strings."""
-    if isinstance(joint_names, (str, bytes)) or not hasattr(joint_names, "__iter__"):
-        raise wrong_type(
-            f"joint_names must be a sequence of strings, got {shown(joint_names)}", "joint_names", joint_names
-        )
-    names = tuple(joint_names)
-    for j, name in enumerate(names):
-        if not isinstance(name, str) or not name:
-            raise wrong_type(f"joint_names[{j}] must be a non-empty string, got {shown(name)}", "joint_names", name)
-    if len(names) != n_joints:
-        raise invalid(
-            f"joint_names must have one name per joint ({n_joints}, the waypoints' columns), got {len(names)}",
-            "joint_names",
-            value=len(names),
-        )
-    repeated = sorted({name for name in names if names.count(name) > 1})
-    if repeated:
-        raise invalid(f"joint_names must be unique; {shown(repeated[0])} is repeated", "joint_names", value=repeated[0])
-    return names
 
 
 def _rebuild_problem(arguments: dict) -> Problem:

@@ -11,6 +11,7 @@ from typing import Any, Dict, Optional, Sequence
 import numpy as np
 
 from . import _ipopt
+from ._blas import one_blas_thread
 from ._continuation import continuation, insert_knots, interrupted_as, longest
 from ._core import HarmonyConfig, SearchRun
 from ._errors import invalid, shown, wrong_type
@@ -19,6 +20,7 @@ from ._native import solve_native
 from ._problem import Problem
 from ._result import Result, Status, best_of
 from ._sqp import naive_start, solve_sqp
+from ._validate import as_flag, as_time_limit
 
 METHODS = ("auto", "hs", "sqp", "ipopt", "hybrid")
 
@@ -110,29 +112,36 @@ def solve(
     """
     if not isinstance(problem, Problem):
         raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
+    given = dict(
+        iterations=iterations,
+        seed=seed,
+        hms=hms,
+        hmcr=hmcr,
+        par=par,
+        par_final=par_final,
+        bw=bw,
+        bw_final=bw_final,
+        variant=variant,
+        runs=runs,
+        constraints=constraints,
+        penalty_weight=penalty_weight,
+        bounds=bounds,
+    )
     # Every path ends in the one position-limit guard (no method holds the limits between
     # knots on every problem: IPOPT holds them at the knots, SLSQP can stall outside them).
+    # One BLAS thread, so that the bits do not depend on where the solve runs (`_blas`).
+    with one_blas_thread():
+        return _solve_guarded(problem, method, config, given, time_limit, progress, x0)
+
+
+def _solve_guarded(problem: Problem, method, config, given: Dict[str, Any], time_limit, progress, x0) -> Result:
     return _within_position_limits(
         problem,
         _dispatch(
             problem,
             method,
             config=config,
-            given=dict(
-                iterations=iterations,
-                seed=seed,
-                hms=hms,
-                hmcr=hmcr,
-                par=par,
-                par_final=par_final,
-                bw=bw,
-                bw_final=bw_final,
-                variant=variant,
-                runs=runs,
-                constraints=constraints,
-                penalty_weight=penalty_weight,
-                bounds=bounds,
-            ),
+            given=given,
             time_limit=time_limit,
             progress=progress,
             x0=x0,
@@ -145,6 +154,8 @@ def _dispatch(problem: Problem, method, *, config, given: Dict[str, Any], time_l
     if method is None:
         method = "auto"
     check_method(method)
+    time_limit = as_time_limit(time_limit)
+    progress = as_flag("progress", progress)
     given = {name: value for name, value in given.items() if value is not None}
     wants_search = bool(given) or config is not None or time_limit is not None or bool(progress)
     if method == "auto":
@@ -160,7 +171,9 @@ def _dispatch(problem: Problem, method, *, config, given: Dict[str, Any], time_l
             return _auto_small(problem)
     if method in LOCAL_METHODS:
         extra = list(given) + [
-            name for name, value in (("config", config), ("time_limit", time_limit), ("progress", progress)) if value
+            name
+            for name, value in (("config", config), ("time_limit", time_limit), ("progress", progress or None))
+            if value is not None
         ]
         if extra:
             raise invalid(

@@ -7,8 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._core import Samples
-from ._errors import invalid
-from ._validate import as_float, as_float_array
+from ._validate import as_flag, as_float, as_float_array, as_joint_names
 
 if TYPE_CHECKING:
     from ._problem import Problem
@@ -113,14 +112,7 @@ class Trajectory:
             if self._problem.joint_names is not None:
                 return list(self._problem.joint_names)
             return [f"joint_{j + 1}" for j in range(self.n_joints)]
-        names = [str(n) for n in joint_names]
-        if len(names) != self.n_joints:
-            raise invalid(
-                f"joint_names must have one name per joint ({self.n_joints}), got {len(names)}",
-                "joint_names",
-                value=len(names),
-            )
-        return names
+        return list(as_joint_names(joint_names, self.n_joints))
 
     def to_csv(self, path, dt: float = 0.01, *, joint_names=None) -> int:
         """Write time and each joint's position, velocity, acceleration and jerk every `dt`
@@ -140,8 +132,9 @@ class Trajectory:
         ``time_from_start`` (``{"sec", "nanosec"}``, as ROS 2's Duration). Sampled at the knots
         when `dt` is None, else every `dt` seconds. Values are in the problem's units; ROS
         expects radians, so pass ``convert_degrees=True`` when the problem is in degrees."""
+        factor = np.pi / 180.0 if as_flag("convert_degrees", convert_degrees) else 1.0
+        names = self._joint_names(joint_names)
         s = self._export_samples(dt)
-        factor = np.pi / 180.0 if convert_degrees else 1.0
         points = []
         for i, t in enumerate(s.time):
             nanoseconds = int(round(float(t) * 1e9))
@@ -154,7 +147,7 @@ class Trajectory:
                     "time_from_start": {"sec": nanoseconds // 1_000_000_000, "nanosec": nanoseconds % 1_000_000_000},
                 }
             )
-        return {"header": {"frame_id": ""}, "joint_names": self._joint_names(joint_names), "points": points}
+        return {"header": {"frame_id": ""}, "joint_names": names, "points": points}
 
     def to_rosbag(
         self,

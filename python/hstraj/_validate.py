@@ -7,6 +7,7 @@ whose errors name the quantity, the joint or index, and the value. Mistakes foun
 
 from __future__ import annotations
 
+import math
 import numbers
 
 import numpy as np
@@ -33,7 +34,10 @@ def as_float_array(name: str, value, ndim: int) -> np.ndarray:
         array = np.asarray(value)
     except ValueError as err:  # ragged nested sequences other than lists
         raise invalid(f"{name} must be a rectangular array: {err}", name) from None
-    if array.dtype == object or not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
+    if array.dtype == bool:
+        # One rule for every input: a bool is not a number (True is not a limit of 1).
+        raise wrong_type(f"{name} must be numeric, got {'a bool' if array.ndim == 0 else 'bools'}", name)
+    if array.dtype == object or not np.issubdtype(array.dtype, np.number):
         raise wrong_type(f"{name} must be numeric, got an array of dtype {array.dtype}", name)
     if np.iscomplexobj(array):
         raise wrong_type(f"{name} must be real, got complex values", name)
@@ -66,3 +70,44 @@ def as_int(name: str, value) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise wrong_type(f"{name} must be an integer, got {shown(value)} ({type(value).__name__})", name, value)
     return int(value)
+
+
+def as_joint_names(joint_names, n_joints: int) -> tuple:
+    """`joint_names` as a tuple of `n_joints` unique non-empty strings (a `Problem`'s, and
+    an export's)."""
+    if isinstance(joint_names, (str, bytes)) or not hasattr(joint_names, "__iter__"):
+        raise wrong_type(
+            f"joint_names must be a sequence of strings, got {shown(joint_names)}", "joint_names", joint_names
+        )
+    names = tuple(joint_names)
+    if len(names) != n_joints:
+        raise invalid(
+            f"joint_names must have one name per joint ({n_joints}, the waypoints' columns), got {len(names)}",
+            "joint_names",
+            value=len(names),
+        )
+    for j, name in enumerate(names):
+        if not isinstance(name, str) or not name:
+            raise wrong_type(f"joint_names[{j}] must be a non-empty string, got {shown(name)}", "joint_names", name)
+    repeated = sorted({name for name in names if names.count(name) > 1})
+    if repeated:
+        raise invalid(f"joint_names must be unique; {shown(repeated[0])} is repeated", "joint_names", value=repeated[0])
+    return names
+
+
+def as_flag(name: str, value) -> bool:
+    """A flag: True or False (numpy's bools too), never a number or a string (``"no"`` is
+    truthy)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise wrong_type(f"{name} must be True or False, got {shown(value)} ({type(value).__name__})", name, value)
+    return bool(value)
+
+
+def as_time_limit(value):
+    """None, or a positive finite number of seconds."""
+    if value is None:
+        return None
+    seconds = as_float("time_limit", value)
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise invalid(f"time_limit must be a positive number of seconds, got {shown(value)}", "time_limit", value=value)
+    return seconds

@@ -157,9 +157,10 @@ def solve_file(args: argparse.Namespace) -> int:
         args.units = units
     if settings.get("method") not in LOCAL_METHODS:
         defaults = HarmonyConfig()
-        settings["progress"] = wants_progress(
-            int(settings.get("iterations", defaults.iterations)), int(settings.get("runs", defaults.runs))
-        )
+        iterations, runs = settings.get("iterations", defaults.iterations), settings.get("runs", defaults.runs)
+        # Only counts that are ints decide on a bar; anything else is for `solve` to refuse.
+        if all(isinstance(v, int) and not isinstance(v, bool) for v in (iterations, runs)):
+            settings["progress"] = wants_progress(iterations, runs)
     result = solve(problem, **settings)
     free = f", {problem.n_free} free knots" if problem.n_free else ""
     print(f"{args.problem}: {problem.n_joints} joints, {problem.n_points} via-points{free}, method {result.method}")
