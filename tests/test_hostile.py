@@ -318,7 +318,8 @@ def test_a_batch_that_kills_its_worker_costs_only_its_own_problems(monkeypatch):
 #: and `when_the_pool_runs(seconds, act)`, which calls `act` that long after the first
 #: worker process started, on a thread of its own.
 SCRIPT_PRELUDE = """
-import multiprocessing, os, signal, sys, threading, time
+import faulthandler, multiprocessing, os, signal, sys, threading, time
+faulthandler.dump_traceback_later(100, exit=True)  # where it hangs, if it does
 import numpy as np
 import hstraj
 
@@ -348,7 +349,7 @@ if __name__ == "__main__":
 )
 
 
-def run_script(tmp_path, text, *args, timeout=300):
+def run_script(tmp_path, text, *args, timeout=120):
     import subprocess
     import sys
 
@@ -403,3 +404,139 @@ def test_ctrl_c_in_solve_many_stops_the_workers_and_keeps_what_finished(tmp_path
     # Terminated, not waited for (5.3 s before); the target, 0.5 s, is for the benchmark.
     assert float(waited) < 2.5, waited
     assert lines[1] == "alive 0"
+
+
+# -- the command line: one line and exit 2 for every bad input -----------------------------
+
+
+def cli(*args):
+    import io
+    from contextlib import redirect_stderr, redirect_stdout
+
+    err, out = io.StringIO(), io.StringIO()
+    with redirect_stderr(err), redirect_stdout(out):
+        status = hstraj.cli.main([str(a) for a in args])
+    return status, out.getvalue(), err.getvalue()
+
+
+def paper_file(tmp_path, solver=None, name="p.json", text=None):
+    import json
+
+    data = json.loads((EXAMPLES / "paper.json").read_text())
+    if solver is not None:
+        data["solver"] = solver
+    path = tmp_path / name
+    path.write_bytes(text if text is not None else json.dumps(data).encode())
+    return path
+
+
+@pytest.mark.parametrize(
+    "solver",
+    [
+        {"iterations": "x"},
+        {"iterations": ""},
+        {"iterations": {}},
+        {"iterations": []},
+        {"iterations": 1.5},
+        {"runs": "x"},
+        {"time_limit": "x"},
+        {"time_limit": True},
+        {"time_limit": -1},
+    ],
+)
+def test_bad_solver_settings_in_a_file_are_one_line_and_exit_2(tmp_path, solver):
+    import hstraj.cli  # noqa: F401
+
+    status, _, err = cli("solve", paper_file(tmp_path, solver))
+    assert status == 2 and err.count("\n") == 1 and err.startswith("hstraj: error:"), err
+
+
+@pytest.mark.parametrize(
+    "name, text",
+    [
+        ("p.json", b'{"waypoints": "\xff"}'),
+        ("p.toml", b'waypoints = "\xff"'),
+        ("p.json", b"[" * 100_000),
+        ("p.toml", b"a = " + b"[" * 100_000),
+        ("p.json", b'{"waypoints": [[0, 0], [1, 1]], "max_velocity": true, "max_acceleration": 1, "max_jerk": 1}'),
+    ],
+)
+def test_unreadable_problem_files_are_one_line_and_exit_2(tmp_path, name, text):
+    import hstraj.cli  # noqa: F401
+
+    status, _, err = cli("solve", paper_file(tmp_path, name=name, text=text))
+    assert status == 2 and err.count("\n") == 1, err
+
+
+def test_the_cli_refuses_a_dangling_symlink_as_the_bag_before_solving(tmp_path):
+    import hstraj.cli  # noqa: F401
+
+    pytest.importorskip("rosbags")
+    bag = tmp_path / "bag"
+    bag.symlink_to(tmp_path / "nowhere")
+    status, out, err = cli("solve", paper_file(tmp_path), "--rosbag", bag, "--method", "sqp")
+    assert status == 2 and "exists already" in err and "total time" not in out
+
+
+def test_a_bag_that_cannot_be_written_is_an_oserror(trajectory, tmp_path):
+    pytest.importorskip("rosbags")
+    (tmp_path / "a_file").write_text("")
+    with pytest.raises(OSError):
+        trajectory.to_rosbag(tmp_path / "a_file" / "bag")
+
+
+def test_the_cli_table_shows_the_position_limits_when_they_are_left(tmp_path):
+    import json
+
+    import hstraj.cli  # noqa: F401
+
+    data = json.loads((EXAMPLES / "paper.json").read_text())
+    w = np.array(data["waypoints"], dtype=float)
+    data.update(min_position=(w.min(axis=0) - 0.5).tolist(), max_position=(w.max(axis=0) + 0.5).tolist())
+    data["solver"] = {"method": "hs", "iterations": 300}
+    path = tmp_path / "tight.json"
+    path.write_text(json.dumps(data))
+    status, out, _ = cli("solve", path)
+    assert "position range / limits" in out
+    if status == 1:  # infeasible: the table shows which joint left its range
+        assert "OUTSIDE" in out
+
+
+# -- values that should be refused ---------------------------------------------------------
+
+
+def test_a_bool_is_not_a_number_and_a_flag_must_be_a_bool(trajectory, tmp_path):
+    with pytest.raises(hstraj.ArgumentTypeError, match="bool"):
+        hstraj.Problem(P.waypoints, True, P.max_acceleration, P.max_jerk)
+    with pytest.raises(hstraj.ArgumentTypeError, match="bool"):
+        hstraj.Problem(P.waypoints, [True] * 6, P.max_acceleration, P.max_jerk)
+    with pytest.raises(hstraj.ArgumentTypeError, match="time_limit"):
+        hstraj.solve(P, method="hs", time_limit=True)
+    with pytest.raises(hstraj.ArgumentTypeError, match="convert_degrees"):
+        trajectory.to_joint_trajectory(convert_degrees="no")
+    with pytest.raises(hstraj.ArgumentTypeError, match="progress"):
+        hstraj.solve(P, method="hs", iterations=100, progress=1)
+    with pytest.raises(hstraj.ArgumentTypeError, match="raise_errors"):
+        hstraj.solve_many([P], raise_errors="yes")
+
+
+@pytest.mark.parametrize("method", ["hs", "hybrid", "sqp", "ipopt", "auto"])
+@pytest.mark.parametrize("time_limit", ["1", -1, 0, float("nan"), float("inf")])
+def test_a_bad_time_limit_is_refused_by_every_method_as_given(method, time_limit):
+    with pytest.raises(InvalidArgumentError, match="time_limit") as err:
+        hstraj.solve(P.with_free_knots(1), method=method, time_limit=time_limit)
+    if not isinstance(time_limit, str):
+        assert repr(time_limit) in str(err.value) or str(time_limit) in str(err.value)
+
+
+def test_solve_many_of_one_problem_says_so():
+    with pytest.raises(hstraj.ArgumentTypeError, match="for one problem: solve"):
+        hstraj.solve_many(P)
+
+
+@pytest.mark.parametrize("names", [["a"] * 6, [""] * 6, [None] * 6, "abcdef", ["a", "b"]])
+def test_export_joint_names_are_checked_as_problems_check_them(trajectory, tmp_path, names):
+    with pytest.raises(InvalidArgumentError, match="joint_names"):
+        trajectory.to_joint_trajectory(joint_names=names)
+    with pytest.raises(InvalidArgumentError, match="joint_names"):
+        trajectory.to_csv(tmp_path / "x.csv", joint_names=names)

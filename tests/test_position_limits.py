@@ -67,13 +67,14 @@ def test_every_method_returns_the_panda_motion_within_its_limits(method):
 def test_the_default_keeps_a_whole_body_robot_within_its_limits():
     # The default's SLSQP stalled outside the limits here (9.52 s, infeasible) and IPOPT
     # holds them at the knots only; the guard's last fallback, Harmony Search then SLSQP,
-    # finds a motion within them.
+    # found a motion within them (40.31 s). With one BLAS thread for every solve, the
+    # default's own SLSQP converges within them (38.78 s, as "hybrid"): which path gets
+    # there depends on rounding, that one does is the promise.
     p = talos()
     assert p.n_joints == 32
     r = hstraj.solve(p)
     assert r.feasible, r
     assert_respects_limits_densely(r)
-    assert "position_limit_fallback" in r.settings
 
 
 def test_ipopt_never_reports_converged_outside_a_limit():

@@ -236,10 +236,10 @@ def _solve_all(
         if not lost:
             return
         with _own_pool(method, min(workers, len(lost))) as pool:
-            lost = _run_round(pool, lost, batches, options, done, raise_errors, keep_broken=False)
+            lost = _run_round(pool, lost, batches, options, done, raise_errors, keep_broken=False, owned=True)
     for start in lost:
         with _own_pool(method, 1) as pool:
-            _run_round(pool, [start], batches, options, done, raise_errors)
+            _run_round(pool, [start], batches, options, done, raise_errors, owned=True)
 
 
 def _run_round(
@@ -250,10 +250,13 @@ def _run_round(
     done: _Finished,
     raise_errors: bool,
     keep_broken: bool = True,
+    owned: bool = False,
 ) -> List[int]:
     """The batches at `starts` on `pool`, each outcome recorded as it finishes (a failed task
     gives its error to each of its problems). Returns the batches lost to a broken process
-    pool, which are recorded as such only when `keep_broken`."""
+    pool, which are recorded as such only when `keep_broken`. Left early, it cancels the
+    tasks not started, unless the pool is `owned` (`_own_pool` then terminates it: a
+    cancelled task of a pool that breaks made Python 3.11's pool print InvalidStateError)."""
     futures = {pool.submit(_solve_batch, batches[start], options): start for start in starts}
     lost: List[int] = []
     try:
@@ -270,8 +273,9 @@ def _run_round(
                 outcomes = [err] * len(batches[start])
             done.record(start, outcomes, raise_errors)
     finally:
-        for future in futures:
-            future.cancel()
+        if not owned:
+            for future in futures:
+                future.cancel()
     return sorted(lost)
 
 
@@ -293,7 +297,8 @@ def _terminate(pool: Executor) -> None:
     processes = list((getattr(pool, "_processes", None) or {}).values())
     for process in processes:
         process.terminate()
-    pool.shutdown(wait=False, cancel_futures=True)
+    # Not `cancel_futures`: the tasks not started end as the broken pool's, uncancelled.
+    pool.shutdown(wait=False, cancel_futures=not processes)
     # Reaped, so that none outlives the call: a terminated worker exits in milliseconds.
     for process in processes:
         process.join(timeout=1.0)

@@ -5,8 +5,8 @@ the sums then round differently: 20 of 20 perturbed paper problems ended up to 4
 apart with 2 threads and with 1, and `solve_many`'s workers (one thread each: a thread per
 core in every worker fought over the cores, 9.1 s instead of 1.5 s for 200 problems) gave
 35 of 40 results that were not the bits of `solve` here. The local solvers' products are
-small: one thread was as fast as two on every size from 8 to 64 via-points (BENCHMARKS.md,
-"Many problems"), so every solve runs with one.
+small: one thread was as fast as two (0.94-1.07x) on every size from 4 to 64 via-points
+(BENCHMARKS.md, "One BLAS thread for every solve"), so every solve runs with one.
 
 The limit is process-wide (threadpoolctl sets the library's own thread count), so solves in
 concurrent threads share it: the first to enter sets it, the last to leave restores it,

@@ -6,13 +6,14 @@ from __future__ import annotations
 
 import errno
 import inspect
+import os
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 
-from ._errors import invalid, shown, wrong_type
+from ._errors import invalid, one_line, shown, wrong_type
 
 if TYPE_CHECKING:
     from ._trajectory import Trajectory
@@ -25,12 +26,12 @@ BAG_VERSION = 8
 
 def _rosbags():
     try:
-        from rosbags.rosbag2 import Writer
+        from rosbags.rosbag2 import Writer, WriterError
         from rosbags.typesys import Stores, get_typestore
     except ImportError as err:
         raise ImportError('writing a ROS 2 bag needs rosbags: pip install "hstraj[ros]"') from err
     # JointTrajectory and its parts are the same message in every ROS 2 distribution.
-    return Writer, get_typestore(Stores.ROS2_HUMBLE)
+    return Writer, WriterError, get_typestore(Stores.ROS2_HUMBLE)
 
 
 def check_topic(topic) -> str:
@@ -54,8 +55,11 @@ def check_topic(topic) -> str:
 def check_new_bag(path) -> Path:
     """`path` as a bag directory to create: rosbag2 never overwrites a bag, so an existing
     path is a `FileExistsError` (an OSError, which the CLI reports), raised before any work."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise wrong_type(f"path must be a str or os.PathLike, got {type(path).__name__}", "path")
     path = Path(path)
-    if path.exists():
+    # lexists: a dangling symbolic link exists too (rosbag2 cannot create a bag through it).
+    if os.path.lexists(path):
         raise FileExistsError(errno.EEXIST, "a ROS 2 bag is a new directory, and this exists already", str(path))
     return path
 
@@ -74,7 +78,7 @@ def write_rosbag(
     topic = check_topic(topic)
     message = trajectory.to_joint_trajectory(dt, joint_names, convert_degrees=convert_degrees)
     path = check_new_bag(path)
-    Writer, store = _rosbags()
+    Writer, WriterError, store = _rosbags()
     types = store.types
     stamp = time.time_ns()
     msg = types[MESSAGE_TYPE](
@@ -96,7 +100,10 @@ def write_rosbag(
     )
     # rosbags 0.9 (the last for Python 3.9) has no version argument and writes its own.
     options = {"version": BAG_VERSION} if "version" in inspect.signature(Writer).parameters else {}
-    with Writer(path, **options) as writer:
-        connection = writer.add_connection(topic, MESSAGE_TYPE, typestore=store)
-        writer.write(connection, stamp, store.serialize_cdr(msg, MESSAGE_TYPE))
+    try:
+        with Writer(path, **options) as writer:
+            connection = writer.add_connection(topic, MESSAGE_TYPE, typestore=store)
+            writer.write(connection, stamp, store.serialize_cdr(msg, MESSAGE_TYPE))
+    except WriterError as err:  # a directory that cannot be made there (its parent missing, ...)
+        raise OSError(errno.EIO, f"cannot write the bag: {one_line(str(err))}", str(path)) from None
     return path

@@ -286,9 +286,15 @@ def _within_position_limits(problem: Problem, result: Result) -> Result:
     a 7-joint Franka Panda problem where Harmony Search then SLSQP finds a feasible 9.374 s
     motion). With free knots the search is of the spline without them, its motion with the
     free knots inserted on it (the same motion). Limits of velocity, acceleration and jerk
-    need no guard: the exact time scaling makes every result feasible for them."""
-    if result.feasible or problem.min_position is None:
+    need no guard: the exact time scaling makes every result feasible for them.
+
+    A feasible result where SLSQP stopped short ("Singular matrix E" again) gets the same
+    fallbacks, until one converges: on the Panda problem SLSQP from the search's point
+    stalled at a feasible 7162 s motion with one BLAS thread (and at an infeasible 15.09 s
+    with two), where the fallbacks reach 9.374 s."""
+    if problem.min_position is None or (result.feasible and result.status != Status.STOPPED):
         return result
+    stopped_short = result.feasible
 
     def searched() -> Result:
         base = problem.with_free_knots(0)
@@ -316,18 +322,19 @@ def _within_position_limits(problem: Problem, result: Result) -> Result:
     for name, fallback in fallbacks:
         candidates.append(fallback())
         names.append(name)
-        if candidates[-1].feasible:
+        if candidates[-1].feasible and (candidates[-1].success or not stopped_short):
             break
     best = best_of(candidates)
     if best is result:
         return result
     chosen = names[candidates.index(best) - 1]
+    why = "stopped short" if stopped_short else "violated a position limit"
     return Result(
         problem,
         best.x,
         method=result.method,
         status=best.status,
-        message=f"{best.message} ({chosen}, after {result.method} violated a position limit)",
+        message=f"{best.message} ({chosen}, after {result.method} {why})",
         nit=sum(r.nit for r in candidates),
         nfev=sum(r.nfev for r in candidates),
         history=result.history,

@@ -48,12 +48,16 @@ def missing_extra(args: argparse.Namespace) -> Optional[str]:
 
 
 def format_limits_table(result: Result, units: str = "deg") -> str:
-    """Peak velocity, acceleration and jerk of each joint against its limit."""
+    """Peak velocity, acceleration and jerk of each joint against its limit, and, with
+    position limits, the range the joint moves through against them (a motion outside a
+    position limit is infeasible however its peaks compare)."""
     p, e = result.problem, result.evaluation
-    lines = [
+    positions = p.min_position is not None
+    header = (
         f"{'joint':>5}  {'|v| peak / limit (' + units + '/s)':>28}  {'|a| peak / limit (' + units + '/s^2)':>30}  "
         f"{'|j| peak / limit (' + units + '/s^3)':>30}"
-    ]
+    )
+    lines = [header + (f"  {'position range / limits (' + units + ')':>44}" if positions else "")]
     for j in range(p.n_joints):
         cells = [
             f"{peak:10.4f} / {limit:<8g} {100 * peak / limit:5.1f}%"
@@ -63,7 +67,13 @@ def format_limits_table(result: Result, units: str = "deg") -> str:
                 (e.peak_jerk[j], p.max_jerk[j]),
             ]
         ]
-        lines.append(f"{j + 1:>5}  {cells[0]:>28}  {cells[1]:>30}  {cells[2]:>30}")
+        line = f"{j + 1:>5}  {cells[0]:>28}  {cells[1]:>30}  {cells[2]:>30}"
+        if positions:
+            low, high = e.lowest_position[j], e.highest_position[j]
+            outside = low < p.min_position[j] or high > p.max_position[j]
+            cell = f"[{low:.4f}, {high:.4f}] / [{p.min_position[j]:g}, {p.max_position[j]:g}]"
+            line += f"  {cell:>44}" + ("  OUTSIDE" if outside else "")
+        lines.append(line)
     return "\n".join(lines)
 
 
