@@ -87,21 +87,10 @@ pub enum HstrajError {
     #[error("{reason}")]
     Infeasible { quantity: &'static str, index: Index, value: Option<f64>, reason: String },
     /// A request whose arrays would take more memory than hstraj allows one request (or than
-    /// the machine has): `count` items of `what`, `bytes` in all.
-    #[error(
-        "{quantity} = {value} asks for {count:.0} {what} ({}), more than the {} one request may take; {hint}",
-        show_bytes(*.bytes),
-        show_bytes(*.limit)
-    )]
-    TooLarge {
-        quantity: &'static str,
-        value: f64,
-        count: f64,
-        what: &'static str,
-        bytes: f64,
-        limit: f64,
-        hint: &'static str,
-    },
+    /// the machine has). Boxed, so that the error type (in every `Result` of the core) stays
+    /// the 80 bytes it was; inline, these seven fields made it 96.
+    #[error("{0}")]
+    TooLarge(Box<Request>),
     /// The arithmetic left the range of f64 (values too large or too small).
     #[error("numerical overflow: {0}; rescale the units of the waypoints or the limits")]
     Overflow(String),
@@ -127,8 +116,8 @@ impl HstrajError {
             | HstrajError::IntegerOutOfRange { quantity, .. }
             | HstrajError::NotBelow { quantity, .. }
             | HstrajError::UnknownName { quantity, .. }
-            | HstrajError::TooLarge { quantity, .. }
             | HstrajError::Infeasible { quantity, .. } => Some(quantity),
+            HstrajError::TooLarge(request) => Some(request.quantity),
             HstrajError::OutsideTimeRange { .. } => Some("t"),
             HstrajError::Overflow(_) => None,
         }
@@ -153,8 +142,8 @@ impl HstrajError {
             | HstrajError::NotPositive { value, .. }
             | HstrajError::OutOfRange { value, .. }
             | HstrajError::NotBelow { value, .. }
-            | HstrajError::OutsideTimeRange { value, .. }
-            | HstrajError::TooLarge { value, .. } => Some(*value),
+            | HstrajError::OutsideTimeRange { value, .. } => Some(*value),
+            HstrajError::TooLarge(request) => Some(request.value),
             HstrajError::IntegerOutOfRange { value, .. } => Some(*value as f64),
             HstrajError::WrongLength { got, .. } | HstrajError::TooFew { got, .. } => Some(*got as f64),
             HstrajError::Infeasible { value, .. } => *value,
@@ -164,6 +153,60 @@ impl HstrajError {
 }
 
 pub type Result<T> = std::result::Result<T, HstrajError>;
+
+/// A request for memory whose size comes from a user: `quantity = value` asks for `count`
+/// items of `what`, `item_bytes` each; `hint` says what to do instead. `check` refuses it
+/// above `MAX_REQUEST_BYTES` (`HstrajError::TooLarge`), `allocate` also reserves it
+/// fallibly: a size that comes from a user must never abort the process.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    pub quantity: &'static str,
+    pub value: f64,
+    pub count: f64,
+    pub what: &'static str,
+    pub item_bytes: f64,
+    pub hint: &'static str,
+}
+
+impl Request {
+    pub fn bytes(&self) -> f64 {
+        self.count * self.item_bytes
+    }
+
+    /// `TooLarge` when the request is above `MAX_REQUEST_BYTES` (NaN, an overflowed count,
+    /// is above too).
+    pub fn check(&self) -> Result<()> {
+        let bytes = self.bytes();
+        if bytes.is_nan() || bytes > MAX_REQUEST_BYTES {
+            return Err(HstrajError::TooLarge(Box::new(self.clone())));
+        }
+        Ok(())
+    }
+
+    /// An empty vector with room for the `count` items, or `TooLarge`.
+    pub fn allocate<T>(&self) -> Result<Vec<T>> {
+        self.check()?;
+        let mut out = Vec::new();
+        out.try_reserve_exact(self.count as usize).map_err(|_| HstrajError::TooLarge(Box::new(self.clone())))?;
+        Ok(out)
+    }
+}
+
+impl fmt::Display for Request {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} = {} asks for {:.0} {} ({}), more than the {} one request may take; {}",
+            self.quantity,
+            self.value,
+            self.count,
+            self.what,
+            show_bytes(self.bytes()),
+            show_bytes(MAX_REQUEST_BYTES),
+            self.hint
+        )
+    }
+}
 
 /// Bytes as a person reads them: `512 B`, `7.9 GB`, `3.4e+12 GB`.
 fn show_bytes(bytes: f64) -> String {
@@ -181,28 +224,6 @@ fn show_bytes(bytes: f64) -> String {
 /// size given by mistake raises instead of exhausting memory or aborting on a failed
 /// allocation.
 pub const MAX_REQUEST_BYTES: f64 = 256.0 * 1024.0 * 1024.0;
-
-/// A vector of `count` items of `item_bytes` each for the request `quantity = value`, or
-/// `TooLarge` when that is above `MAX_REQUEST_BYTES` or the allocation fails (fallible: a
-/// size that comes from a user must never abort the process).
-pub(crate) fn budgeted_vec<T>(
-    quantity: &'static str,
-    value: f64,
-    count: f64,
-    what: &'static str,
-    item_bytes: f64,
-    hint: &'static str,
-) -> Result<Vec<T>> {
-    let bytes = count * item_bytes;
-    let too_large = || HstrajError::TooLarge { quantity, value, count, what, bytes, limit: MAX_REQUEST_BYTES, hint };
-    // NaN (an overflowed count) is too large too.
-    if bytes.is_nan() || bytes > MAX_REQUEST_BYTES {
-        return Err(too_large());
-    }
-    let mut out = Vec::new();
-    out.try_reserve_exact(count as usize).map_err(|_| too_large())?;
-    Ok(out)
-}
 
 pub(crate) fn check_finite(quantity: &'static str, index: Index, value: f64) -> Result<()> {
     if value.is_finite() {

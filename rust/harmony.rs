@@ -12,7 +12,7 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 
-use crate::error::{check_range, HstrajError, Index, Result};
+use crate::error::{check_range, HstrajError, Index, Request, Result};
 
 /// How the search orders candidates: feasibility first, then a key monotone in the
 /// objective.
@@ -405,17 +405,20 @@ where
     F::Score: Send,
     M: Fn() -> F + Sync,
 {
-    harmony_search_runs_from(make_fitness, config, runs, control, &[])
+    harmony_search_runs_from(make_fitness, config, runs, control, &[], false)
 }
 
 /// `harmony_search_runs` with every run's memory holding `starts` (see
-/// `harmony_search_from`).
+/// `harmony_search_from`), or, with `fill`, every member of it holding them in turn (one
+/// start fills the memory with copies of itself, as `hms` copies of it would, without the
+/// caller holding them).
 pub fn harmony_search_runs_from<F, M>(
     make_fitness: M,
     config: &HarmonyConfig,
     runs: usize,
     control: &Control,
     starts: &[Vec<f64>],
+    fill: bool,
 ) -> Result<Vec<SearchRun<F::Score>>>
 where
     F: Fitness,
@@ -424,6 +427,31 @@ where
 {
     check_runs(runs)?;
     config.validate()?;
+    // Sizes from the user, checked against the request budget before anything is allocated:
+    // each run's memory (hms times the dimension) and every run's best point. (Here rather
+    // than in `harmony_search_from`: there, this code cost the 200k search 3%, by how the
+    // loop beside it was compiled; criterion, measured.)
+    let dimension = make_fitness().dimension() as f64;
+    let hms = config.hms as f64;
+    let memory = Request {
+        quantity: "hms",
+        value: hms,
+        count: hms * dimension,
+        what: "memory values",
+        item_bytes: 8.0,
+        hint: "use a smaller hms (or fewer free knots)",
+    };
+    memory.check()?;
+    let count = runs as f64 * dimension;
+    Request { quantity: "runs", value: runs as f64, count, what: "result values", hint: "use fewer runs", ..memory }
+        .check()?;
+    let filled: Vec<Vec<f64>>;
+    let starts = if fill && !starts.is_empty() {
+        filled = (0..config.hms).map(|i| starts[i % starts.len()].clone()).collect();
+        &filled[..]
+    } else {
+        starts
+    };
     (0..runs as u64)
         .into_par_iter()
         .map(|r| {

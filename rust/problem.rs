@@ -165,6 +165,11 @@ impl Problem {
         Ok(problem)
     }
 
+    /// What the core keeps per knot and joint, over the problem and one evaluator (the knot
+    /// tables, the spline system's bands, the peaks' scratch), for the memory check of
+    /// `with_free_knots`: an upper estimate, not a measurement to the byte.
+    const KNOT_VALUE_BYTES: f64 = 8.0 * 16.0;
+
     /// Adds `counts[i]` free knots between via-points i and i + 1 (`n_points - 1` counts;
     /// all zero is the paper's spline). The free knots' positions become decision variables.
     pub fn with_free_knots(mut self, counts: &[usize]) -> Result<Problem> {
@@ -186,6 +191,20 @@ impl Problem {
                 });
             }
         }
+        // The knots' tables (positions, constants, differences, the spline's bands) grow with
+        // the knots times the joints: checked before they are laid out, so that a count given
+        // by mistake raises instead of exhausting memory.
+        let knots = (self.n_points + 2 + counts.iter().sum::<usize>()) as f64;
+        let total = counts.iter().sum::<usize>() as f64;
+        crate::error::Request {
+            quantity: "free_knots",
+            value: total,
+            count: knots * self.n_joints as f64,
+            what: "knot values",
+            item_bytes: Self::KNOT_VALUE_BYTES,
+            hint: "use fewer free knots",
+        }
+        .check()?;
         self.free_knots = counts.to_vec();
         self.lay_out_knots();
         self.check_arithmetic()?;

@@ -295,13 +295,14 @@ pub fn harmony_search_runs(
     runs: usize,
     control: &Control,
 ) -> Result<Vec<SearchResult>> {
-    harmony_search_runs_from(problem, config, constraints, runs, control, &[])
+    harmony_search_runs_from(problem, config, constraints, runs, control, &[], false)
 }
 
 /// `harmony_search_runs` with known motions in every run's memory: `starts` are decision
 /// vectors (the intervals, then the free positions, `problem.n_variables()` long), mapped to
 /// the search's variables (a shape scaled so that its longest interval is the upper bound,
-/// positions into their windows; both clamped to the bounds). With none, the same bits as
+/// positions into their windows; both clamped to the bounds), filling each memory when
+/// `fill` (`harmony::harmony_search_from`). With none, the same bits as
 /// `harmony_search_runs`.
 pub fn harmony_search_runs_from(
     problem: &Problem,
@@ -310,17 +311,28 @@ pub fn harmony_search_runs_from(
     runs: usize,
     control: &Control,
     starts: &[Vec<f64>],
+    fill: bool,
 ) -> Result<Vec<SearchResult>> {
     let bounds = (config.lower, config.upper);
     let starts =
         starts.iter().map(|z| search_variables(problem, bounds, constraints, z)).collect::<Result<Vec<_>>>()?;
     let runs = match constraints {
-        Constraints::TimeScaling => {
-            harmony::harmony_search_runs_from(|| TimeScaling::new(problem, bounds), config, runs, control, &starts)?
-        }
-        Constraints::Penalty { weight } => {
-            harmony::harmony_search_runs_from(|| Penalty::new(problem, bounds, weight), config, runs, control, &starts)?
-        }
+        Constraints::TimeScaling => harmony::harmony_search_runs_from(
+            || TimeScaling::new(problem, bounds),
+            config,
+            runs,
+            control,
+            &starts,
+            fill,
+        )?,
+        Constraints::Penalty { weight } => harmony::harmony_search_runs_from(
+            || Penalty::new(problem, bounds, weight),
+            config,
+            runs,
+            control,
+            &starts,
+            fill,
+        )?,
     };
     runs.into_iter().map(|run| SearchResult::from_run(problem, config, run)).collect()
 }

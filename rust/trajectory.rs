@@ -3,7 +3,7 @@
 //! acceleration and jerk at any time (one interval lookup for all joints, as ruckig's
 //! `at_time`).
 
-use crate::error::{budgeted_vec, check_positive, HstrajError, Index, Result};
+use crate::error::{check_positive, HstrajError, Index, Request, Result};
 use crate::peaks::{interval_end_velocities, position_in_interval};
 use crate::problem::Problem;
 use crate::spline::SplineSystem;
@@ -147,7 +147,15 @@ impl Trajectory {
         let duration = self.duration();
         let steps = (duration / dt + 1e-9).floor();
         let item_bytes = bytes_per_sample.max(self.sample_bytes());
-        let mut times: Vec<f64> = budgeted_vec("dt", dt, steps + 2.0, "samples", item_bytes, "use a larger dt")?;
+        let mut times: Vec<f64> = Request {
+            quantity: "dt",
+            value: dt,
+            count: steps + 2.0,
+            what: "samples",
+            item_bytes,
+            hint: "use a larger dt",
+        }
+        .allocate()?;
         times.extend((0..=steps as usize).map(|k| (k as f64 * dt).min(duration)));
         if duration - times[times.len() - 1] > 1e-9 * duration.max(1.0) {
             times.push(duration);
@@ -166,7 +174,15 @@ impl Trajectory {
     /// values, and the budget is checked against all four (32 bytes a value).
     pub fn sample_columns(&self, count: usize) -> Result<[Vec<f64>; 4]> {
         let cells = count as f64 * self.n_joints as f64;
-        let column = || budgeted_vec("t", count as f64, cells, "sample values", 32.0, "sample fewer times at once");
+        let request = Request {
+            quantity: "t",
+            value: count as f64,
+            count: cells,
+            what: "sample values",
+            item_bytes: 32.0,
+            hint: "sample fewer times at once",
+        };
+        let column = || request.allocate();
         Ok([column()?, column()?, column()?, column()?])
     }
 }

@@ -2,8 +2,8 @@
 //! `Fitness` and knows nothing of splines.
 
 use hstraj::harmony::{
-    harmony_search, harmony_search_from, harmony_search_runs, Control, Fitness, HarmonyConfig, Rank, Termination,
-    Variant,
+    harmony_search, harmony_search_from, harmony_search_runs, harmony_search_runs_from, Control, Fitness,
+    HarmonyConfig, Rank, Termination, Variant,
 };
 
 /// `f(x) = sum_i (x_i - c_i)^2` on `[0.01, 1]^d`, minimum 0 at `c`.
@@ -134,4 +134,18 @@ fn starts_in_the_memory_are_kept_until_something_better_comes() {
     assert!(harmony_search_from(&mut sphere(4), &config, &control, &[vec![0.5; 3]]).is_err());
     assert!(harmony_search_from(&mut sphere(4), &config, &control, &vec![centre.clone(); 11]).is_err());
     assert!(harmony_search_from(&mut sphere(4), &config, &control, &[vec![f64::NAN; 4]]).is_err());
+}
+
+#[test]
+fn one_start_filling_the_memory_is_hms_copies_of_it_bit_for_bit() {
+    let config = HarmonyConfig { iterations: 2_000, hms: 10, seed: 3, ..HarmonyConfig::default() };
+    let start = vec![0.3, 0.7, 0.2, 0.9];
+    let control = Control::default();
+    let copies = harmony_search_runs_from(|| sphere(4), &config, 2, &control, &vec![start.clone(); 10], false).unwrap();
+    let filled =
+        harmony_search_runs_from(|| sphere(4), &config, 2, &control, std::slice::from_ref(&start), true).unwrap();
+    for (a, b) in copies.iter().zip(&filled) {
+        assert_eq!(a.best, b.best);
+        assert_eq!(a.score.to_bits(), b.score.to_bits());
+    }
 }

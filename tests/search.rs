@@ -168,9 +168,10 @@ fn a_start_in_the_memory_is_never_lost() {
         let (lower, upper) = constraints.default_bounds();
         let short = HarmonyConfig { lower, upper, ..short.clone() };
         let plain = harmony_search_runs(&problem, &short, constraints, 2, &control).unwrap();
-        assert_eq!(plain, harmony_search_runs_from(&problem, &short, constraints, 2, &control, &[]).unwrap());
+        assert_eq!(plain, harmony_search_runs_from(&problem, &short, constraints, 2, &control, &[], false).unwrap());
         let started =
-            harmony_search_runs_from(&problem, &short, constraints, 2, &control, std::slice::from_ref(&start)).unwrap();
+            harmony_search_runs_from(&problem, &short, constraints, 2, &control, std::slice::from_ref(&start), false)
+                .unwrap();
         for (run, alone) in started.iter().zip(&plain) {
             // 500 iterations alone end far above the 200k optimum; from it they stay there
             // (the start is feasible, so its penalised objective is its objective).
@@ -179,8 +180,8 @@ fn a_start_in_the_memory_is_never_lost() {
         }
     }
     for bad in [vec![1.0; 4], vec![1.0, 1.0, -1.0, 1.0, 1.0]] {
-        let err =
-            harmony_search_runs_from(&problem, &short, Constraints::TimeScaling, 1, &control, &[bad]).unwrap_err();
+        let err = harmony_search_runs_from(&problem, &short, Constraints::TimeScaling, 1, &control, &[bad], false)
+            .unwrap_err();
         assert_eq!(err.quantity(), Some("starts"), "{err}");
     }
 }

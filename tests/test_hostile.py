@@ -540,3 +540,23 @@ def test_export_joint_names_are_checked_as_problems_check_them(trajectory, tmp_p
         trajectory.to_joint_trajectory(joint_names=names)
     with pytest.raises(InvalidArgumentError, match="joint_names"):
         trajectory.to_csv(tmp_path / "x.csv", joint_names=names)
+
+
+@pytest.mark.parametrize(
+    "make, quantity",
+    [
+        (lambda: hstraj.solve(P.with_free_knots(1000), method="hs", iterations=10, hms=100_000), "hms"),
+        (lambda: hstraj.solve(P.with_free_knots(1000), method="hs", iterations=10, runs=100_000), "runs"),
+        (
+            lambda: hstraj.Problem(
+                np.random.default_rng(0).uniform(-90, 90, (3000, 6)), 100.0, 100.0, 100.0, free_knots=1000
+            ),
+            "free_knots",
+        ),
+    ],
+)
+def test_sizes_that_cannot_fit_are_refused_before_allocating(make, quantity):
+    # Each asked for 2 to 17 GB: the process was killed by the kernel.
+    with pytest.raises(InvalidArgumentError, match=r"asks for \d+ .* GB\), more than the 268.4 MB") as err:
+        make()
+    assert err.value.quantity == quantity

@@ -267,6 +267,7 @@ class CoreProblem:
         time_limit: Optional[float] = None,
         progress: Optional[Callable[[int], object]] = None,
         starts: Optional[npt.NDArray[np.float64]] = None,
+        fill_memory: bool = False,
     ) -> list[SearchRun]: ...
     def native_solve(
         self,

@@ -8,8 +8,6 @@ import dataclasses
 import time
 from typing import Any, Dict, Optional, Sequence
 
-import numpy as np
-
 from . import _ipopt
 from ._blas import one_blas_thread
 from ._continuation import continuation, insert_knots, interrupted_as, longest
@@ -246,7 +244,7 @@ def _search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, tim
     start = insert_knots(base, problem, longest)
     remaining = None if time_limit is None else max(time_limit - (time.perf_counter() - began), 1e-3)
     result = harmony_search(
-        problem, settings, time_limit=remaining, progress=progress, starts=np.tile(start, (settings.hms, 1))
+        problem, settings, time_limit=remaining, progress=progress, starts=start[None, :], fill_memory=True
     )
     # The search's variables are interval ratios within `bounds`: a start whose intervals
     # differ by more (at 1000 free knots per interval the extra knots' intervals are 390
@@ -445,10 +443,17 @@ def _run_result(problem: Problem, run: SearchRun, settings: dict, wall_time: flo
 
 
 def harmony_search(
-    problem: Problem, config: HarmonyConfig, *, time_limit=None, progress: bool = False, starts=None
+    problem: Problem,
+    config: HarmonyConfig,
+    *,
+    time_limit=None,
+    progress: bool = False,
+    starts=None,
+    fill_memory: bool = False,
 ) -> Result:
     """Harmony Search runs of `config` on `problem`, the best of them as a `Result`; `starts`
-    (decision vectors, one per row) are put in every run's memory."""
+    (decision vectors, one per row) are put in every run's memory (in turn in every member
+    of it with `fill_memory`)."""
     bar = None
     callback = None
     if progress:
@@ -461,7 +466,9 @@ def harmony_search(
 
     start = time.perf_counter()
     try:
-        raw_runs = problem._core.harmony_search(config, time_limit=time_limit, progress=callback, starts=starts)
+        raw_runs = problem._core.harmony_search(
+            config, time_limit=time_limit, progress=callback, starts=starts, fill_memory=fill_memory
+        )
         if bar is not None:
             bar.update(bar.total - bar.n)  # the last poll comes before the end of the run
     finally:

@@ -301,8 +301,9 @@ impl CoreProblem {
     /// thread. On Ctrl-C the runs stop and return their best points with status
     /// "interrupted" (the caller raises `KeyboardInterrupt`); any other exception raised by
     /// a signal handler or by `progress` stops them and propagates. `starts`, a
-    /// `(k, n_variables)` array of decision vectors (k <= hms), are put in every run's memory.
-    #[pyo3(signature = (config, *, time_limit=None, progress=None, starts=None))]
+    /// `(k, n_variables)` array of decision vectors (k <= hms), are put in every run's memory
+    /// (`fill_memory`: in turn in every member of it).
+    #[pyo3(signature = (config, *, time_limit=None, progress=None, starts=None, fill_memory=false))]
     fn harmony_search(
         &self,
         py: Python<'_>,
@@ -310,6 +311,7 @@ impl CoreProblem {
         time_limit: Option<f64>,
         progress: Option<Bound<'_, PyAny>>,
         starts: Option<PyReadonlyArray2<'_, f64>>,
+        fill_memory: bool,
     ) -> PyResult<Vec<PySearchRun>> {
         let control = Control::with_time_limit(time_limit).map_err(to_py)?;
         let problem = &self.problem;
@@ -327,7 +329,7 @@ impl CoreProblem {
         let progress: Option<Py<PyAny>> = progress.map(Bound::unbind);
         let (harmony, constraints, runs) = (&config.core, config.constraints, config.runs);
         let outcome = run_detached(py, &control, progress.as_ref(), || {
-            harmony_search_runs_from(problem, harmony, constraints, runs, &control, &starts)
+            harmony_search_runs_from(problem, harmony, constraints, runs, &control, &starts, fill_memory)
         });
         let results = match outcome {
             (Err(panic), _) => return Err(internal_error(&panic)),
