@@ -560,3 +560,29 @@ def test_sizes_that_cannot_fit_are_refused_before_allocating(make, quantity):
     with pytest.raises(InvalidArgumentError, match=r"asks for \d+ .* GB\), more than the 268.4 MB") as err:
         make()
     assert err.value.quantity == quantity
+
+
+DASK_KILL_ONE_WORKER = (
+    SCRIPT_PRELUDE
+    + """
+import distributed
+
+if __name__ == "__main__":
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        def kill_a_worker():
+            pids = list(client.run(os.getpid).values())
+            os.kill(pids[0], signal.SIGKILL)
+
+        when_the_pool_runs(1.0, kill_a_worker)
+        outcomes = hstraj.solve_many(problems(600), executor=client.get_executor(), batch_size=10)
+    print(sum(isinstance(o, hstraj.Result) for o in outcomes), len(outcomes))
+"""
+)
+
+
+def test_dask_loses_nothing_when_a_worker_is_killed(tmp_path):
+    # Dask re-runs the tasks of a lost worker on the others (600 of 600); hstraj relies on it.
+    pytest.importorskip("distributed")
+    done = run_script(tmp_path, DASK_KILL_ONE_WORKER)
+    assert done.stdout.split()[-2:] == ["600", "600"], (done.stdout, done.stderr[-2000:])
