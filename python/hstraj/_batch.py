@@ -11,7 +11,7 @@ import os
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
-from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Union
+from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Union, cast
 
 from ._errors import invalid, shown, wrong_type
 from ._problem import Problem
@@ -168,7 +168,8 @@ def solve_many(
     finally:
         if bar is not None:
             bar.close()
-    return list(done.outcomes)
+    # Every problem has its outcome now (a batch that could not run has its error).
+    return cast(List[Outcome], list(done.outcomes))
 
 
 class _Finished:

@@ -52,12 +52,12 @@ def format_limits_table(result: Result, units: str = "deg") -> str:
     position limits, the range the joint moves through against them (a motion outside a
     position limit is infeasible however its peaks compare)."""
     p, e = result.problem, result.evaluation
-    positions = p.min_position is not None
+    lowest, highest = p.min_position, p.max_position
     header = (
         f"{'joint':>5}  {'|v| peak / limit (' + units + '/s)':>28}  {'|a| peak / limit (' + units + '/s^2)':>30}  "
         f"{'|j| peak / limit (' + units + '/s^3)':>30}"
     )
-    lines = [header + (f"  {'position range / limits (' + units + ')':>44}" if positions else "")]
+    lines = [header + (f"  {'position range / limits (' + units + ')':>44}" if lowest is not None else "")]
     for j in range(p.n_joints):
         cells = [
             f"{peak:10.4f} / {limit:<8g} {100 * peak / limit:5.1f}%"
@@ -68,10 +68,10 @@ def format_limits_table(result: Result, units: str = "deg") -> str:
             ]
         ]
         line = f"{j + 1:>5}  {cells[0]:>28}  {cells[1]:>30}  {cells[2]:>30}"
-        if positions:
+        if lowest is not None and highest is not None:
             low, high = e.lowest_position[j], e.highest_position[j]
-            outside = low < p.min_position[j] or high > p.max_position[j]
-            cell = f"[{low:.4f}, {high:.4f}] / [{p.min_position[j]:g}, {p.max_position[j]:g}]"
+            outside = low < lowest[j] or high > highest[j]
+            cell = f"[{low:.4f}, {high:.4f}] / [{lowest[j]:g}, {highest[j]:g}]"
             line += f"  {cell:>44}" + ("  OUTSIDE" if outside else "")
         lines.append(line)
     return "\n".join(lines)
