@@ -19,7 +19,7 @@ pub struct Hyper<const D: usize> {
 
 impl<const D: usize> Hyper<D> {
     /// The second derivative with respect to local variables `i` and `j`, in either order.
-    #[inline]
+    #[inline(always)]
     pub fn second(&self, i: usize, j: usize) -> f64 {
         if j <= i {
             self.hessian[i][j]
@@ -36,7 +36,7 @@ impl<const D: usize> Hyper<D> {
     }
 
     /// `g(self)` from `g`, `g'` and `g''` at `self.value`.
-    #[inline]
+    #[inline(always)]
     fn chain(self, g: f64, dg: f64, ddg: f64) -> Hyper<D> {
         let mut out = Hyper::from(g);
         for i in 0..D {
@@ -69,7 +69,7 @@ impl<const D: usize> PartialOrd for Hyper<D> {
 
 impl<const D: usize> Add for Hyper<D> {
     type Output = Hyper<D>;
-    #[inline]
+    #[inline(always)]
     fn add(mut self, o: Hyper<D>) -> Hyper<D> {
         self += o;
         self
@@ -77,7 +77,7 @@ impl<const D: usize> Add for Hyper<D> {
 }
 
 impl<const D: usize> AddAssign for Hyper<D> {
-    #[inline]
+    #[inline(always)]
     fn add_assign(&mut self, o: Hyper<D>) {
         self.value += o.value;
         for i in 0..D {
@@ -91,7 +91,7 @@ impl<const D: usize> AddAssign for Hyper<D> {
 
 impl<const D: usize> Sub for Hyper<D> {
     type Output = Hyper<D>;
-    #[inline]
+    #[inline(always)]
     fn sub(self, o: Hyper<D>) -> Hyper<D> {
         self + (-o)
     }
@@ -99,7 +99,7 @@ impl<const D: usize> Sub for Hyper<D> {
 
 impl<const D: usize> Neg for Hyper<D> {
     type Output = Hyper<D>;
-    #[inline]
+    #[inline(always)]
     fn neg(mut self) -> Hyper<D> {
         self.value = -self.value;
         for i in 0..D {
@@ -114,7 +114,7 @@ impl<const D: usize> Neg for Hyper<D> {
 
 impl<const D: usize> Mul for Hyper<D> {
     type Output = Hyper<D>;
-    #[inline]
+    #[inline(always)]
     fn mul(self, o: Hyper<D>) -> Hyper<D> {
         let mut out = Hyper::from(self.value * o.value);
         for i in 0..D {
@@ -132,7 +132,7 @@ impl<const D: usize> Mul for Hyper<D> {
 
 impl<const D: usize> Div for Hyper<D> {
     type Output = Hyper<D>;
-    #[inline]
+    #[inline(always)]
     fn div(self, o: Hyper<D>) -> Hyper<D> {
         let r = 1.0 / o.value;
         self * o.chain(r, -r * r, 2.0 * r * r * r)
@@ -140,6 +140,30 @@ impl<const D: usize> Div for Hyper<D> {
 }
 
 impl<const D: usize> Real for Hyper<D> {
+    // The constant's gradient and Hessian are zero: its product, quotient and sum touch
+    // only `self`'s entries (D^2 / 2 products instead of 2 D^2), with the same bits as the
+    // full operation (which adds exact zeros), so that the Hessian is the one tested.
+    #[inline(always)]
+    fn scale(mut self, c: f64) -> Hyper<D> {
+        self.value *= c;
+        for i in 0..D {
+            self.gradient[i] *= c;
+            for j in 0..=i {
+                self.hessian[i][j] *= c;
+            }
+        }
+        self
+    }
+    #[inline(always)]
+    fn div_const(self, c: f64) -> Hyper<D> {
+        // As `Div`: the product with the reciprocal.
+        self.scale(1.0 / c)
+    }
+    #[inline(always)]
+    fn shift(mut self, c: f64) -> Hyper<D> {
+        self.value += c;
+        self
+    }
     fn abs(self) -> Hyper<D> {
         if self.value < 0.0 {
             -self
@@ -225,7 +249,7 @@ impl<const D: usize> PartialOrd for Gradient<D> {
 
 impl<const D: usize> Add for Gradient<D> {
     type Output = Gradient<D>;
-    #[inline]
+    #[inline(always)]
     fn add(mut self, o: Gradient<D>) -> Gradient<D> {
         self += o;
         self
@@ -233,7 +257,7 @@ impl<const D: usize> Add for Gradient<D> {
 }
 
 impl<const D: usize> AddAssign for Gradient<D> {
-    #[inline]
+    #[inline(always)]
     fn add_assign(&mut self, o: Gradient<D>) {
         self.value += o.value;
         for i in 0..D {
@@ -244,7 +268,7 @@ impl<const D: usize> AddAssign for Gradient<D> {
 
 impl<const D: usize> Sub for Gradient<D> {
     type Output = Gradient<D>;
-    #[inline]
+    #[inline(always)]
     fn sub(self, o: Gradient<D>) -> Gradient<D> {
         self + (-o)
     }
@@ -252,7 +276,7 @@ impl<const D: usize> Sub for Gradient<D> {
 
 impl<const D: usize> Neg for Gradient<D> {
     type Output = Gradient<D>;
-    #[inline]
+    #[inline(always)]
     fn neg(mut self) -> Gradient<D> {
         self.value = -self.value;
         for g in &mut self.gradient {
@@ -264,7 +288,7 @@ impl<const D: usize> Neg for Gradient<D> {
 
 impl<const D: usize> Mul for Gradient<D> {
     type Output = Gradient<D>;
-    #[inline]
+    #[inline(always)]
     fn mul(self, o: Gradient<D>) -> Gradient<D> {
         let mut out = Gradient::from(self.value * o.value);
         for i in 0..D {
@@ -276,7 +300,7 @@ impl<const D: usize> Mul for Gradient<D> {
 
 impl<const D: usize> Div for Gradient<D> {
     type Output = Gradient<D>;
-    #[inline]
+    #[inline(always)]
     fn div(self, o: Gradient<D>) -> Gradient<D> {
         let r = 1.0 / o.value;
         let mut out = Gradient::from(self.value * r);
@@ -288,6 +312,30 @@ impl<const D: usize> Div for Gradient<D> {
 }
 
 impl<const D: usize> Real for Gradient<D> {
+    // As `Hyper`'s: the constant's zero gradient left out, the same bits.
+    #[inline(always)]
+    fn scale(mut self, c: f64) -> Gradient<D> {
+        self.value *= c;
+        for g in &mut self.gradient {
+            *g *= c;
+        }
+        self
+    }
+    #[inline(always)]
+    fn div_const(mut self, c: f64) -> Gradient<D> {
+        // As `Div`: the value and the gradient times the reciprocal.
+        let r = 1.0 / c;
+        self.value *= r;
+        for g in &mut self.gradient {
+            *g *= r;
+        }
+        self
+    }
+    #[inline(always)]
+    fn shift(mut self, c: f64) -> Gradient<D> {
+        self.value += c;
+        self
+    }
     fn abs(self) -> Gradient<D> {
         if self.value < 0.0 {
             -self

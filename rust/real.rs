@@ -18,6 +18,23 @@ pub trait Real:
     fn abs(self) -> Self;
     fn sqrt(self) -> Self;
     fn value(self) -> f64;
+
+    /// `self * c` for a constant `c`: the same bits as `self * Self::from(c)`, which a
+    /// derivative type may compute without the constant's zero derivatives.
+    #[inline(always)]
+    fn scale(self, c: f64) -> Self {
+        self * Self::from(c)
+    }
+    /// `self / c` for a constant `c`: the same bits as `self / Self::from(c)`.
+    #[inline(always)]
+    fn div_const(self, c: f64) -> Self {
+        self / Self::from(c)
+    }
+    /// `self + c` for a constant `c`: the same bits as `self + Self::from(c)`.
+    #[inline(always)]
+    fn shift(self, c: f64) -> Self {
+        self + Self::from(c)
+    }
 }
 
 impl Real for f64 {

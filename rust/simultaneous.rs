@@ -489,7 +489,7 @@ impl SimultaneousNlp {
             match e.q[slot] {
                 Position::Given(v) => T::from(v),
                 Position::Local(p) => x[p],
-                Position::Extra { given, h, a } => T::from(given) + x[h] * x[h] * x[a] / T::from(6.0),
+                Position::Extra { given, h, a } => (x[h] * x[h] * x[a]).div_const(6.0).shift(given),
             }
         };
         let acc = |slot: usize| -> T {
@@ -504,26 +504,25 @@ impl SimultaneousNlp {
                 let (hl, hr) = (x[e.h[0]], x[e.h[1]]);
                 let (ql, qm, qr) = (q(0), q(1), q(2));
                 let (al, am, ar) = (acc(0), acc(1), acc(2));
-                let residual = hl * al + T::from(2.0) * (hl + hr) * am + hr * ar
-                    - T::from(6.0) * ((qr - qm) / hr - (qm - ql) / hl);
-                out[0] = residual / T::from(self.problem.max_acceleration()[j]);
+                let residual =
+                    hl * al + (hl + hr).scale(2.0) * am + hr * ar - ((qr - qm) / hr - (qm - ql) / hl).scale(6.0);
+                out[0] = residual.div_const(self.problem.max_acceleration()[j]);
                 zero
             }
             Kind::Interval => {
                 let h = x[e.h[0]];
                 let (q0, q1, a0, a1) = (q(0), q(1), acc(0), acc(1));
-                let vc = T::from(self.problem.max_velocity()[j]);
-                let v0 = (q1 - q0) / h - h * (T::from(2.0) * a0 + a1) / T::from(6.0);
-                out[0] = v0 / vc;
-                out[1] = (a1 - a0) / (h * T::from(self.problem.max_jerk()[j]));
+                let vc = self.problem.max_velocity()[j];
+                let v0 = (q1 - q0) / h - (h * (a0.scale(2.0) + a1)).div_const(6.0);
+                out[0] = v0.div_const(vc);
+                out[1] = (a1 - a0) / h.scale(self.problem.max_jerk()[j]);
                 for (side, sign) in [(0usize, 1.0), (1, -1.0)] {
                     let lam = x[e.aux[side]];
-                    let s = T::from(sign);
-                    let c0 = T::from(1.0) - s * v0 / vc;
-                    let c1 = -(s * a0 * h / vc);
-                    let c2 = -(s * (a1 - a0) * h / (T::from(2.0) * vc));
+                    let c0 = (-v0.scale(sign).div_const(vc)).shift(1.0);
+                    let c1 = -(a0.scale(sign) * h).div_const(vc);
+                    let c2 = -((a1 - a0).scale(sign) * h).div_const(2.0 * vc);
                     let d = c1 - lam;
-                    out[2 + 2 * side] = T::from(4.0) * c0 * (c2 + lam) - d * d;
+                    out[2 + 2 * side] = c0.scale(4.0) * (c2 + lam) - d * d;
                     out[3 + 2 * side] = c2 + lam;
                 }
                 let o = self.problem.objective();
@@ -531,29 +530,39 @@ impl SimultaneousNlp {
                     zero
                 } else {
                     let jump = a1 - a0;
-                    T::from(o.jerk_weight) * jump * jump / h
+                    jump.scale(o.jerk_weight) * jump / h
                 }
             }
             Kind::Position { upper } => {
                 let limits = self.problem.position_limits().expect("position elements exist only with limits");
                 let (low, high) = (limits.lower[j], limits.upper[j]);
-                let span = T::from(high - low);
+                let span = high - low;
                 let h = x[e.h[0]];
                 let (q0, q1, a0, a1) = (q(0), q(1), acc(0), acc(1));
                 let hh = h * h;
                 // q(s) = Q0 + Q1 s + Q2 s^2 + Q3 s^3 on the interval, s in [0, 1].
-                let big_q1 = (q1 - q0) - hh * (T::from(2.0) * a0 + a1) / T::from(6.0);
-                let big_q2 = a0 * hh / T::from(2.0);
-                let big_q3 = hh * (a1 - a0) / T::from(6.0);
+                let big_q1 = (q1 - q0) - (hh * (a0.scale(2.0) + a1)).div_const(6.0);
+                let big_q2 = (a0 * hh).div_const(2.0);
+                let big_q3 = (hh * (a1 - a0)).div_const(6.0);
                 let (p0, p1, p2, p3) = if upper {
-                    ((T::from(high) - q0) / span, -big_q1 / span, -big_q2 / span, -big_q3 / span)
+                    (
+                        (-q0).shift(high).div_const(span),
+                        (-big_q1).div_const(span),
+                        (-big_q2).div_const(span),
+                        (-big_q3).div_const(span),
+                    )
                 } else {
-                    ((q0 - T::from(low)) / span, big_q1 / span, big_q2 / span, big_q3 / span)
+                    (
+                        q0.shift(-low).div_const(span),
+                        big_q1.div_const(span),
+                        big_q2.div_const(span),
+                        big_q3.div_const(span),
+                    )
                 };
                 let (b1, b2) = (x[e.aux[0]], x[e.aux[1]]);
-                let alpha0 = p1 + p0 - T::from(2.0) * b1;
+                let alpha0 = p1 + p0 - b1.scale(2.0);
                 let alpha2 = p3 + b2;
-                let alpha1 = (p2 + T::from(2.0) * b1 - b2) / T::from(2.0);
+                let alpha1 = (p2 + b1.scale(2.0) - b2).div_const(2.0);
                 out[0] = p0;
                 out[1] = p0 * b2 - b1 * b1;
                 out[2] = alpha0;

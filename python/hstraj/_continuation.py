@@ -167,21 +167,27 @@ def interrupted_as(
 LOCAL_SOLVERS = ("native", "ipopt")
 
 
-def _solve_level(level: Problem, starts: List[np.ndarray], local: str) -> List[Result]:
+def _solve_level(
+    level: Problem, starts: List[np.ndarray], local: str, extra: Sequence[np.ndarray] = ()
+) -> List[Result]:
     """The level's local solves from `starts`: IPOPT from each, or the native method from
-    all of them and IPOPT (where casadi can be imported) from those it did not converge from."""
+    all of them and IPOPT (where casadi can be imported) from those it did not converge
+    from; and the native method from the `extra` starts, whose results count where they
+    converged (no IPOPT follows them). All native solves go to the core at once, so that
+    its threads share them out (two calls left a core idle at the end of each)."""
     from . import _ipopt
 
     if local == "ipopt":
         solver = _ipopt.IpoptSolver(level)
         return [solver.solve(z) for z in starts]
-    solved = native_runs(level, starts)
-    unconverged = [z for z, (_, converged) in zip(starts, solved) if not converged]
-    results = [r for r, _ in solved]
+    solved = native_runs(level, list(starts) + list(extra))
+    mine, theirs = solved[: len(starts)], solved[len(starts) :]
+    unconverged = [z for z, (_, converged) in zip(starts, mine) if not converged]
+    results = [r for r, _ in mine]
     if unconverged and _ipopt.available():
         solver = _ipopt.IpoptSolver(level)
         results += [solver.solve(z) for z in unconverged]
-    return results
+    return results + [r for r, converged in theirs if converged]
 
 
 #: Random starts the native path adds at the last level: extra chances at a better local
@@ -203,10 +209,8 @@ def continuation(problem: Problem, base: Result, method: str, local: str = "nati
             starts = [naive_start(level)] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
             if level is problem and max(counts) <= RANDOM_UP_TO:
                 starts += random_starts(level, RANDOM_STARTS)
-            results = _solve_level(level, starts, local)
-            if local == "native" and level is problem:
-                extra = native_runs(level, random_starts(level, NATIVE_RANDOM_STARTS, seed=1))
-                results += [r for r, converged in extra if converged]
+            extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if local == "native" and level is problem else ()
+            results = _solve_level(level, starts, local, extra)
             if not any(r.feasible for r in results):
                 results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
             nit += sum(r.nit for r in results)
