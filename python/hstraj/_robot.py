@@ -66,7 +66,7 @@ def _number(value, where: str, key: str) -> float:
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise wrong_type(f"{where}: {key} must be a number, got {shown(value)}", key, shown(value)) from None
+        raise wrong_type(f"{where}: {key} must be a number, got {shown(value)}", key, value) from None
     if math.isnan(number):
         raise invalid(f"{where}: {key} is NaN", key, value=number)
     return number

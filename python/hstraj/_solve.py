@@ -107,6 +107,9 @@ def solve(
 
     Ctrl-C stops a search within milliseconds and raises `KeyboardInterrupt`, whose
     ``result`` attribute holds the best point found (``status="interrupted"``).
+
+    numpy's and SciPy's BLAS run on one thread during a solve, so that its bits are the
+    same in this process, on a worker of `solve_many` or on any thread (`hstraj._blas`).
     """
     if not isinstance(problem, Problem):
         raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
@@ -133,6 +136,7 @@ def solve(
 
 
 def _solve_guarded(problem: Problem, method, config, given: Dict[str, Any], time_limit, progress, x0) -> Result:
+    """`solve` within the BLAS limit: the method's result through the position-limit guard."""
     return _within_position_limits(
         problem,
         _dispatch(
