@@ -586,3 +586,15 @@ def test_dask_loses_nothing_when_a_worker_is_killed(tmp_path):
     pytest.importorskip("distributed")
     done = run_script(tmp_path, DASK_KILL_ONE_WORKER)
     assert done.stdout.split()[-2:] == ["600", "600"], (done.stdout, done.stderr[-2000:])
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo"), reason="needs named pipes")
+def test_a_named_pipe_or_a_directory_is_not_read(tmp_path):
+    import os
+
+    fifo = tmp_path / "limits.yaml"
+    os.mkfifo(fifo)  # reading it would block until something writes to it
+    with pytest.raises(InvalidArgumentError, match="not a regular file"):
+        hstraj.Problem.from_robot(W, J, joint_limits=fifo, max_jerk=15)
+    with pytest.raises(InvalidArgumentError, match="not a regular file"):
+        hstraj.Result.from_json(tmp_path)

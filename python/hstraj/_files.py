@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 import sys
 from pathlib import Path
 from typing import Any, Callable
@@ -27,6 +28,10 @@ def read_bytes(path, quantity: str) -> bytes:
     if not isinstance(path, (str, os.PathLike)):
         raise wrong_type(f"{quantity} must be a path (str or os.PathLike), got {type(path).__name__}", quantity)
     path = Path(path)
+    # A named pipe would block the read until something writes to it, a device would feed
+    # it forever: only regular files (os.stat follows symbolic links) are read.
+    if not stat.S_ISREG(os.stat(path).st_mode):
+        raise invalid(f"{path}: not a regular file", quantity, value=str(path))
     with open(path, "rb") as f:
         data = f.read(MAX_FILE_BYTES + 1)
     if len(data) > MAX_FILE_BYTES:
