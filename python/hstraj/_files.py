@@ -11,10 +11,10 @@ import json
 import os
 import stat
 import sys
-from pathlib import Path
 from typing import Any, Callable
 
-from ._errors import invalid, one_line, wrong_type
+from ._errors import invalid, one_line
+from ._validate import as_path
 
 #: The largest file hstraj reads: far above any URDF, limits file, problem file or result
 #: (the largest public robot descriptions' URDFs are a few hundred kB).
@@ -25,9 +25,7 @@ def read_bytes(path, quantity: str) -> bytes:
     """The bytes of the file `path` (the input `quantity`), at most `MAX_FILE_BYTES`. A
     file that cannot be opened raises its `OSError` (it names the path); a path that is not
     a str or os.PathLike raises `ArgumentTypeError`."""
-    if not isinstance(path, (str, os.PathLike)):
-        raise wrong_type(f"{quantity} must be a path (str or os.PathLike), got {type(path).__name__}", quantity)
-    path = Path(path)
+    path = as_path(quantity, path)
     # A named pipe would block the read until something writes to it, a device would feed
     # it forever: only regular files (os.stat follows symbolic links) are read.
     if not stat.S_ISREG(os.stat(path).st_mode):

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Optional
 import numpy as np
 
 from ._errors import invalid, one_line, shown, wrong_type
+from ._validate import as_path
 
 if TYPE_CHECKING:
     from ._trajectory import Trajectory
@@ -55,9 +56,7 @@ def check_topic(topic) -> str:
 def check_new_bag(path) -> Path:
     """`path` as a bag directory to create: rosbag2 never overwrites a bag, so an existing
     path is a `FileExistsError` (an OSError, which the CLI reports), raised before any work."""
-    if not isinstance(path, (str, os.PathLike)):
-        raise wrong_type(f"path must be a str or os.PathLike, got {type(path).__name__}", "path")
-    path = Path(path)
+    path = as_path("path", path)
     # lexists: a dangling symbolic link exists too (rosbag2 cannot create a bag through it).
     if os.path.lexists(path):
         raise FileExistsError(errno.EEXIST, "a ROS 2 bag is a new directory, and this exists already", str(path))

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -111,3 +113,10 @@ def as_time_limit(value):
     if not (math.isfinite(seconds) and seconds > 0):
         raise invalid(f"time_limit must be a positive number of seconds, got {shown(value)}", "time_limit", value=value)
     return seconds
+
+
+def as_path(name: str, value) -> Path:
+    """A file system path: a str or an os.PathLike (not bytes, not a number)."""
+    if not isinstance(value, (str, os.PathLike)):
+        raise wrong_type(f"{name} must be a path (str or os.PathLike), got {type(value).__name__}", name)
+    return Path(value)
