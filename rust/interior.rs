@@ -182,8 +182,45 @@ struct Point {
     vu: Vec<f64>,
 }
 
+/// The ordered and analysed pattern of an NLP's KKT matrices (the approximate minimum
+/// degree ordering and the symbolic factorization), which depend on its sparsity structure
+/// alone: computed once and shared by every solve of NLPs of that structure (a portfolio's
+/// starts), instead of once per solve (1.5 ms of a 0-iteration solve at four free knots per
+/// interval of the paper's problem, measured).
+#[derive(Clone)]
+pub struct Analysis {
+    n: usize,
+    m: usize,
+    n_entries: usize,
+    kkt: KktFactor,
+}
+
+impl Analysis {
+    /// `None` where the factorization refuses the pattern (too large for its index type).
+    pub fn new(nlp: &impl Nlp) -> Option<Analysis> {
+        let (n, m) = (nlp.n_variables(), nlp.n_constraints());
+        let (jac_rows, jac_cols) = nlp.jacobian_structure();
+        let (hess_rows, hess_cols) = nlp.hessian_structure();
+        // Upper triangle of [[W, J^T], [J, -D]]: W's lower entries (r >= c) go to (c, r); a
+        // Jacobian entry (row, col) to (col, n + row); then the whole diagonal.
+        let mut entries: Vec<(usize, usize)> = hess_rows.iter().zip(&hess_cols).map(|(&r, &c)| (c, r)).collect();
+        entries.extend(jac_rows.iter().zip(&jac_cols).map(|(&r, &c)| (c, n + r)));
+        entries.extend((0..n + m).map(|i| (i, i)));
+        let kkt = KktFactor::new(n + m, &entries, n)?;
+        Some(Analysis { n, m, n_entries: entries.len(), kkt })
+    }
+
+    /// Whether `nlp` has the sizes this analysis was made for (the structure itself is the
+    /// caller's promise: `solve_analysed`).
+    fn fits(&self, nlp: &impl Nlp, n_jacobian: usize, n_hessian: usize) -> bool {
+        self.n == nlp.n_variables()
+            && self.m == nlp.n_constraints()
+            && self.n_entries == n_hessian + n_jacobian + self.n + self.m
+    }
+}
+
 impl Workspace {
-    fn new(nlp: &impl Nlp) -> Option<Workspace> {
+    fn new(nlp: &impl Nlp, analysis: &Analysis) -> Option<Workspace> {
         let (n, m) = (nlp.n_variables(), nlp.n_constraints());
         let (xl, xu) = nlp.variable_bounds();
         let (gl, gu) = nlp.constraint_bounds();
@@ -191,12 +228,9 @@ impl Workspace {
             gl.iter().zip(&gu).map(|(&l, &u)| if l == u { Row::Equality(l) } else { Row::Inequality }).collect();
         let (jac_rows, jac_cols) = nlp.jacobian_structure();
         let (hess_rows, hess_cols) = nlp.hessian_structure();
-        // Upper triangle of [[W, J^T], [J, -D]]: W's lower entries (r >= c) go to (c, r); a
-        // Jacobian entry (row, col) to (col, n + row).
-        let mut entries: Vec<(usize, usize)> = hess_rows.iter().zip(&hess_cols).map(|(&r, &c)| (c, r)).collect();
-        entries.extend(jac_rows.iter().zip(&jac_cols).map(|(&r, &c)| (c, n + r)));
-        entries.extend((0..n + m).map(|i| (i, i)));
-        let kkt = KktFactor::new(n + m, &entries, n)?;
+        if !analysis.fits(nlp, jac_rows.len(), hess_rows.len()) {
+            return None;
+        }
         Some(Workspace {
             n,
             m,
@@ -205,14 +239,14 @@ impl Workspace {
             xu,
             sl: gl,
             su: gu,
-            kkt_values: vec![0.0; entries.len()],
+            kkt_values: vec![0.0; analysis.n_entries],
             jac: vec![0.0; jac_rows.len()],
             hess: vec![0.0; hess_rows.len()],
             jac_rows,
             jac_cols,
             hess_rows,
             hess_cols,
-            kkt,
+            kkt: analysis.kkt.clone(),
         })
     }
 
@@ -291,7 +325,19 @@ struct Evaluation {
 
 /// Solves `nlp` from `x0` with `options`, stopping early on `control`.
 pub fn solve(nlp: &impl Nlp, x0: &[f64], options: &Options, control: &Control) -> Solution {
-    let Some(mut w) = Workspace::new(nlp) else {
+    solve_analysed(nlp, Analysis::new(nlp).as_ref(), x0, options, control)
+}
+
+/// `solve` with the KKT pattern analysed already (`Analysis::new` of an NLP with the same
+/// sparsity structure as `nlp`; `None` where that refused it).
+pub fn solve_analysed(
+    nlp: &impl Nlp,
+    analysis: Option<&Analysis>,
+    x0: &[f64],
+    options: &Options,
+    control: &Control,
+) -> Solution {
+    let Some(mut w) = analysis.and_then(|analysis| Workspace::new(nlp, analysis)) else {
         return Solution {
             x: x0.to_vec(),
             lambda: vec![0.0; nlp.n_constraints()],

@@ -42,6 +42,27 @@ pub struct KktFactor {
     work: Vec<f64>,
 }
 
+impl Clone for KktFactor {
+    /// The same ordered pattern, with scratch buffers of its own (faer's `MemBuffer`s are not
+    /// `Clone`): what a solve of a portfolio copies instead of ordering the pattern again.
+    fn clone(&self) -> KktFactor {
+        KktFactor {
+            n: self.n,
+            col_ptr: self.col_ptr.clone(),
+            row_idx: self.row_idx.clone(),
+            position: self.position.clone(),
+            perm: self.perm.clone(),
+            signs: self.signs.clone(),
+            symbolic: self.symbolic.clone(),
+            values: self.values.clone(),
+            l_values: self.l_values.clone(),
+            stack: MemBuffer::new(simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(self.n)),
+            solve_stack: MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1)),
+            work: self.work.clone(),
+        }
+    }
+}
+
 /// The outcome of a numeric factorization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Inertia {

@@ -59,6 +59,23 @@ pub struct NativeRun {
     pub iterations: usize,
 }
 
+/// What every solve of one problem shares: its formulation (structure found once) and the
+/// analysed pattern of its KKT matrices (the same in both variable sets: scaling changes
+/// values, not sparsity). Built once per portfolio, not once per start.
+pub struct Prepared {
+    nlp: SimultaneousNlp,
+    analysis: Option<interior::Analysis>,
+}
+
+impl Prepared {
+    pub fn new(problem: &Problem) -> Prepared {
+        let nlp = SimultaneousNlp::new(problem);
+        let unit = vec![1.0; nlp.n_variables()];
+        let analysis = interior::Analysis::new(&BoundedNlp { nlp: &nlp, interval_floor: 0.0, scale: unit });
+        Prepared { nlp, analysis }
+    }
+}
+
 /// The local optimum near the decision vector `start` (`problem.n_variables()` long).
 pub fn solve(
     problem: &Problem,
@@ -67,6 +84,18 @@ pub fn solve(
     variables: Variables,
     control: &Control,
 ) -> NativeRun {
+    solve_prepared(&Prepared::new(problem), start, options, variables, control)
+}
+
+/// `solve` of the problem `prepared` was made for.
+pub fn solve_prepared(
+    prepared: &Prepared,
+    start: &[f64],
+    options: &Options,
+    variables: Variables,
+    control: &Control,
+) -> NativeRun {
+    let problem = prepared.nlp.problem();
     let mut evaluator = Evaluator::new(problem);
     let n_intervals = problem.n_intervals();
     let scaled = |z: &[f64], evaluator: &mut Evaluator| {
@@ -87,7 +116,7 @@ pub fn solve(
     if control.stop.load(std::sync::atomic::Ordering::Relaxed) {
         return fallback(Status::Interrupted, &mut evaluator);
     }
-    let mut nlp = SimultaneousNlp::new(problem);
+    let mut nlp = prepared.nlp.clone();
     let Some(x0) = nlp.start(start) else { return fallback(Status::InvalidStart, &mut evaluator) };
     // The objective in units of its value at the start, so that it is of order one.
     nlp.set_objective_unit(nlp.objective(&x0).max(f64::MIN_POSITIVE));
@@ -97,7 +126,8 @@ pub fn solve(
         Variables::Scaled => nlp.variable_scale(mean),
     };
     let bounded = BoundedNlp { nlp: &nlp, interval_floor: INTERVAL_FLOOR * mean, scale };
-    let solution = interior::solve(&bounded, &bounded.scaled(&x0), options, control);
+    let solution =
+        interior::solve_analysed(&bounded, prepared.analysis.as_ref(), &bounded.scaled(&x0), options, control);
     let end = &bounded.unscaled(&solution.x)[..nlp.layout().n_decision()];
     let (decision, score) = scaled(end, &mut evaluator);
     let run = NativeRun { decision, score, status: solution.status, iterations: solution.iterations };

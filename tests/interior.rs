@@ -234,3 +234,25 @@ fn a_stop_request_or_a_past_deadline_ends_the_solve_at_once_with_the_start() {
     let run = native::solve(&problem, &start, &native::default_options(), native::Variables::Raw, &past);
     assert_eq!(run.status, Status::TimeLimit);
 }
+
+#[test]
+fn solves_sharing_one_preparation_reach_the_bits_of_solves_that_prepare_their_own() {
+    // A portfolio prepares the formulation and the KKT pattern once for all its starts, in
+    // both variable sets, and in any order: each end point must be the one a solve of its
+    // own reaches (the pattern is structure only; everything that depends on the start is
+    // computed per solve).
+    let starts = continuation_starts();
+    let (e, _, _) = starts[0];
+    let problem = paper_problem().with_free_knots(&[e, e, e]).unwrap();
+    let prepared = native::Prepared::new(&problem);
+    let (_, _, start) = &starts[0];
+    let mut options = native::default_options();
+    options.max_iterations = 40;
+    for variables in [native::Variables::Scaled, native::Variables::Raw, native::Variables::Scaled] {
+        let own = native::solve(&problem, start, &options, variables, &Control::default());
+        let shared = native::solve_prepared(&prepared, start, &options, variables, &Control::default());
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&own.decision), bits(&shared.decision), "{variables:?}");
+        assert_eq!((own.status, own.iterations), (shared.status, shared.iterations));
+    }
+}

@@ -149,3 +149,26 @@ def test_the_default_needs_no_casadi():
     assert float(total) == pytest.approx(7.874780, rel=1e-6)
     assert long.split()[:3] == ["native", "True", "native"]
     assert ipopt == 'ipopt: method="ipopt" needs casadi: pip install casadi'
+
+
+def test_a_start_given_twice_is_solved_once_and_shares_its_end_point():
+    from hstraj._native import native_runs
+
+    problem = hstraj.paper_problem().with_free_knots(1)
+    a, b = naive_start(problem), continuation_start_of(problem)
+    runs = native_runs(problem, [a, b, a.copy(), b])
+    alone = native_runs(problem, [a, b])
+    for (copy, _), (first, _) in zip(runs[2:], runs[:2]):
+        np.testing.assert_array_equal(copy.x, first.x)
+        assert (copy.nit, copy.nfev) == (0, 0)  # no iterations of its own
+    for (shared, converged), (own, own_converged) in zip(runs[:2], alone):
+        np.testing.assert_array_equal(shared.x, own.x)
+        assert shared.nit == own.nit > 0 and converged == own_converged
+
+
+def continuation_start_of(problem):
+    """The paper's optimum without free knots with `problem`'s knots inserted on it."""
+    from hstraj._continuation import insert_knots, longest
+
+    base = hstraj.solve(problem.with_free_knots(0))
+    return insert_knots(base, problem, longest)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import List, Sequence, Tuple
+from typing import Dict, List, Sequence, Tuple
 
 import numpy as np
 
@@ -27,8 +27,23 @@ NATIVE_VARIABLES = ("raw", "scaled")
 def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Result, bool]]:
     """The native method from every start at once, in each of `NATIVE_VARIABLES` (in
     parallel, in the core): for each start, its best end point as a result, and whether any
-    of its solves converged. A Ctrl-C during the solves raises `KeyboardInterrupt` with the
-    best point they reached."""
+    of its solves converged. A start equal to an earlier one (the insertion rules of a
+    continuation level often pick the same sub-interval: 47 of 972 starts on the benchmark
+    problems) is solved once; its copies get the same end point with no iterations of their
+    own (a solve is deterministic). A Ctrl-C during the solves raises `KeyboardInterrupt`
+    with the best point they reached."""
+    first: Dict[bytes, int] = {}
+    index = [first.setdefault(np.asarray(z, dtype=float).tobytes(), k) for k, z in enumerate(starts)]
+    distinct = sorted(set(index))
+    solved = dict(zip(distinct, _distinct_runs(level, [starts[k] for k in distinct])))
+    return [
+        solved[k] if k == i else (dataclasses.replace(solved[k][0], nit=0, nfev=0), solved[k][1])
+        for i, k in enumerate(index)
+    ]
+
+
+def _distinct_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Result, bool]]:
+    """`native_runs` of distinct starts."""
     began = time.perf_counter()
     rows = np.array([z for z in starts for _ in NATIVE_VARIABLES])
     row_variables = list(NATIVE_VARIABLES) * len(starts)

@@ -395,12 +395,13 @@ impl CoreProblem {
                 names.iter().map(|name| native::Variables::from_name(name)).collect::<Result<_, _>>().map_err(to_py)?
             }
         };
-        let (problem, options) = (&self.problem, native::default_options());
+        let options = native::default_options();
         let outcome = run_detached(py, &control, None, || {
+            let prepared = native::Prepared::new(&self.problem);
             starts
                 .par_iter()
                 .zip(&variables)
-                .map(|(z, &variables)| native::solve(problem, z, &options, variables, &control))
+                .map(|(z, &variables)| native::solve_prepared(&prepared, z, &options, variables, &control))
                 .collect::<Vec<_>>()
         });
         let runs = match outcome {
