@@ -103,6 +103,32 @@ def test_bad_starts_are_refused():
     assert core.native_solve(np.zeros((0, p.n_variables))) == []
 
 
+@pytest.mark.parametrize("tolerance", [0.0, -1e-12, float("nan"), float("inf")])
+def test_the_tolerance_must_be_positive_and_finite(tolerance):
+    p = hstraj.paper_problem().with_free_knots(1)
+    with pytest.raises(hstraj.InvalidArgumentError, match="tolerance"):
+        p._core.native_solve(np.array([naive_start(p)]), tolerance=tolerance)
+
+
+def test_a_tighter_tolerance_takes_the_end_point_closer_to_the_optimum():
+    # The last barrier parameter is a tenth of the tolerance, and the end point's total time
+    # lies above the optimum by about that times the active limits.
+    p = random_problem(47, 3, 30)
+    z = naive_start(p)
+    loose, tight = (
+        hstraj.Result(
+            p,
+            p._core.native_solve(np.array([z]), variables=["scaled"], tolerance=t)[0][0],
+            method="native",
+            status="converged",
+        )
+        for t in (1e-8, 1e-12)
+    )
+    reference = hstraj.solve(p, method="ipopt").total_time
+    assert tight.total_time < loose.total_time
+    assert tight.total_time <= reference * (1 + 1e-11) < loose.total_time
+
+
 def test_the_variable_sets_are_checked():
     p = hstraj.paper_problem().with_free_knots(1)
     starts = np.array([naive_start(p)] * 2)

@@ -75,10 +75,40 @@ def test_the_default_returns_the_optimum(paper):
 
 @pytest.mark.parametrize("joints,points", [(3, 20), (2, 48)])
 def test_the_default_for_longer_paths(joints, points):
-    # Beyond 16 via-points SLSQP alone, beyond 40 IPOPT; both agree with the other to 1e-9.
+    # Beyond 16 via-points the native method alone, in scaled variables, to 1e-12: it agrees
+    # with SLSQP and IPOPT to 1e-9 and is never above IPOPT by more than rounding.
     problem = random_problem(7 * joints + points, joints, points)
     r = hstraj.solve(problem)
-    assert r.method == ("sqp" if points <= 40 else "ipopt") and r.success
-    other = hstraj.solve(problem, method="ipopt" if points <= 40 else "sqp")
-    assert r.total_time == pytest.approx(other.total_time, rel=1e-9)
+    assert r.method == "native" and r.success and "scaled" in r.message
+    for method in ("sqp", "ipopt"):
+        other = hstraj.solve(problem, method=method)
+        assert r.total_time == pytest.approx(other.total_time, rel=1e-9)
+    assert r.total_time <= hstraj.solve(problem, method="ipopt").total_time * (1 + 1e-11)
     assert_respects_limits_densely(r)
+
+
+def test_the_long_path_default_falls_back_where_the_native_method_does_not_converge(monkeypatch):
+    # A native solve that ends at its iteration cap is followed by IPOPT (or, without
+    # casadi, the native method in both variable sets), and the better end point is kept.
+    from hstraj import _native
+
+    problem = random_problem(61, 2, 24)
+    real = _native._distinct_runs
+
+    def capped(level, starts, variables=_native.NATIVE_VARIABLES, tolerance=None):
+        return [(result, False) for result, _ in real(level, starts, variables, tolerance)]
+
+    from hstraj import _ipopt
+
+    fallbacks, real_ipopt = [], _ipopt.solve_ipopt
+
+    def counted(problem, z, **counts):
+        fallbacks.append(real_ipopt(problem, z, **counts))
+        return fallbacks[-1]
+
+    monkeypatch.setattr(_native, "_distinct_runs", capped)
+    monkeypatch.setattr(_ipopt, "solve_ipopt", counted)
+    r = hstraj.solve(problem)
+    assert len(fallbacks) == 1 and r.success
+    assert r.total_time <= fallbacks[0].total_time
+    assert r.total_time == pytest.approx(hstraj.solve(problem, method="sqp").total_time, rel=1e-9)

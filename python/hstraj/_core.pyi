@@ -275,4 +275,5 @@ class CoreProblem:
         *,
         variables: Optional[Sequence[str]] = None,
         time_limit: Optional[float] = None,
+        tolerance: Optional[float] = None,
     ) -> list[tuple[npt.NDArray[np.float64], str, int]]: ...

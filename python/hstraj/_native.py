@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Dict, List, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -42,12 +42,18 @@ def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Resu
     ]
 
 
-def _distinct_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Result, bool]]:
-    """`native_runs` of distinct starts."""
+def _distinct_runs(
+    level: Problem,
+    starts: Sequence[np.ndarray],
+    variables: Sequence[str] = NATIVE_VARIABLES,
+    tolerance: Optional[float] = None,
+) -> List[Tuple[Result, bool]]:
+    """`native_runs` of distinct starts, each in every one of `variables`, to `tolerance`
+    (the core's default where None)."""
     began = time.perf_counter()
-    rows = np.array([z for z in starts for _ in NATIVE_VARIABLES])
-    row_variables = list(NATIVE_VARIABLES) * len(starts)
-    runs = level._core.native_solve(rows, variables=row_variables)
+    rows = np.array([z for z in starts for _ in variables])
+    row_variables = list(variables) * len(starts)
+    runs = level._core.native_solve(rows, variables=row_variables, tolerance=tolerance)
     wall_time = time.perf_counter() - began
     solved = [
         (
@@ -69,7 +75,7 @@ def _distinct_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[R
         interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best point so far is in .result")
         interrupted.result = best_of(r for r, _ in solved)  # type: ignore[attr-defined]
         raise interrupted
-    width = len(NATIVE_VARIABLES)
+    width = len(variables)
     out = []
     for k in range(len(starts)):
         mine = solved[k * width : (k + 1) * width]
@@ -94,3 +100,28 @@ def solve_native(problem: Problem, x0, **counts) -> Result:
         seed=counts.get("seed"),
         wall_time=time.perf_counter() - began,
     )
+
+
+#: The default's local solve without free knots beyond `_solve.AUTO_HS_UP_TO` via-points:
+#: the native method in scaled variables (raw ones, from the naive start, reach the
+#: iteration cap at 256 via-points), to this tolerance. With the core's 1e-10 the end point's
+#: total time is above the optimum by about 6e-12 per via-point (its last barrier parameter
+#: times the number of active limits: 1.6e-9 at 256 x 6), with 1e-12 below IPOPT's by 1e-11
+#: to 1.4e-10 for two more iterations (BENCHMARKS.md, "Long paths on the native method").
+LONG_PATH_TOLERANCE = 1e-12
+
+
+def solve_long_path(problem: Problem, x0) -> Result:
+    """The native method from `x0` in scaled variables to `LONG_PATH_TOLERANCE`; where it
+    does not converge, also IPOPT (where casadi can be imported) or the native method in
+    both variable sets, and the better end point."""
+    from ._ipopt import available, solve_ipopt
+    from ._sqp import _start
+
+    began = time.perf_counter()
+    z = _start(problem, x0)
+    ((result, converged),) = _distinct_runs(problem, [z], variables=("scaled",), tolerance=LONG_PATH_TOLERANCE)
+    if not converged:
+        fallback = (solve_ipopt if available() else solve_native)(problem, z)
+        result = best_of((result, dataclasses.replace(fallback, nit=fallback.nit + result.nit)))
+    return dataclasses.replace(result, wall_time=time.perf_counter() - began)

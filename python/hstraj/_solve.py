@@ -14,7 +14,7 @@ from ._continuation import continuation, insert_knots, interrupted_as, longest
 from ._core import HarmonyConfig, SearchRun
 from ._errors import invalid, shown, wrong_type
 from ._ipopt import solve_ipopt
-from ._native import solve_native
+from ._native import solve_long_path, solve_native
 from ._problem import Problem
 from ._result import Result, Status, best_of
 from ._sqp import naive_start, solve_sqp
@@ -24,8 +24,11 @@ METHODS = ("auto", "hs", "sqp", "ipopt", "hybrid")
 
 #: The default ("auto"), measured (BENCHMARKS.md): up to `AUTO_HS_UP_TO` via-points, the
 #: better of SLSQP from the naive start and a short Harmony Search (`AUTO_HS_ITERATIONS`)
-#: polished by SLSQP; up to `SLSQP_UP_TO`, SLSQP alone; beyond, IPOPT (SLSQP's QP grows
-#: with the cube of the problem). With free knots, "hybrid".
+#: polished by SLSQP; beyond, the native method from the naive start
+#: (`_native.solve_long_path`: the same optima as SLSQP to 3e-12 and IPOPT's or below, 2-8x
+#: faster than SLSQP from 17 to 40 via-points and 5-6x faster than IPOPT from 48 to 256).
+#: With free knots, "hybrid", whose polish is SLSQP up to `SLSQP_UP_TO` via-points and IPOPT
+#: beyond (SLSQP's QP grows with the cube of the problem).
 AUTO_HS_UP_TO, SLSQP_UP_TO, AUTO_HS_ITERATIONS = 16, 40, 10_000
 #: The methods that take a start `x0`.
 LOCAL_METHODS = ("sqp", "ipopt")
@@ -165,10 +168,8 @@ def _dispatch(problem: Problem, method, *, config, given: Dict[str, Any], time_l
             raise invalid("x0 is the start of method='sqp' or 'ipopt'; method='auto' chooses its own", "x0")
         if problem.n_free or wants_search:
             method = "hybrid"
-        elif problem.n_points > SLSQP_UP_TO:
-            return _long_path_solver()(problem, naive_start(problem))
         elif problem.n_points > AUTO_HS_UP_TO:
-            return solve_sqp(problem)
+            return solve_long_path(problem, naive_start(problem))
         else:
             return _auto_small(problem)
     if method in LOCAL_METHODS:
@@ -349,8 +350,8 @@ def _within_position_limits(problem: Problem, result: Result) -> Result:
 
 
 def _long_path_solver():
-    """The local solver of the default beyond `SLSQP_UP_TO` via-points: IPOPT, or where
-    casadi cannot be imported the native method, which needs nothing but the core."""
+    """The local solver of "hybrid" beyond `SLSQP_UP_TO` via-points: IPOPT, or where casadi
+    cannot be imported the native method, which needs nothing but the core."""
     return solve_ipopt if _ipopt.available() else solve_native
 
 

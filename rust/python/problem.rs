@@ -352,17 +352,25 @@ impl CoreProblem {
     /// "interrupted", "stalled", "invalid_start"). On Ctrl-C every solve stops at its next
     /// iteration with its point ("interrupted"; the caller raises `KeyboardInterrupt`).
     /// `variables` says, per start, which variables the method iterates on: "raw" (the
-    /// default) or "scaled" (`native::Variables`).
-    #[pyo3(signature = (starts, *, variables=None, time_limit=None))]
+    /// default) or "scaled" (`native::Variables`). `tolerance` replaces the method's
+    /// tolerance on the scaled KKT error (`native::default_options`, 1e-10), which also sets
+    /// its last barrier parameter (a tenth of it).
+    #[pyo3(signature = (starts, *, variables=None, time_limit=None, tolerance=None))]
     fn native_solve<'py>(
         &self,
         py: Python<'py>,
         starts: PyReadonlyArray2<'py, f64>,
         variables: Option<Vec<String>>,
         time_limit: Option<f64>,
+        tolerance: Option<f64>,
     ) -> PyResult<Vec<NativeRunTuple<'py>>> {
         use rayon::prelude::*;
         let control = Control::with_time_limit(time_limit).map_err(to_py)?;
+        let mut options = native::default_options();
+        if let Some(tolerance) = tolerance {
+            crate::error::check_positive("tolerance", crate::error::Index::None, tolerance).map_err(to_py)?;
+            options.tol = tolerance;
+        }
         let (rows, width) = (starts.shape()[0], starts.shape()[1]);
         let values = starts
             .as_slice()
@@ -395,7 +403,6 @@ impl CoreProblem {
                 names.iter().map(|name| native::Variables::from_name(name)).collect::<Result<_, _>>().map_err(to_py)?
             }
         };
-        let options = native::default_options();
         let outcome = run_detached(py, &control, None, || {
             let prepared = native::Prepared::new(&self.problem);
             starts
