@@ -11,12 +11,10 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import statistics
-import time
-
 import hstraj
 from hstraj._ipopt import solve_ipopt
 from hstraj._sqp import naive_start, solve_sqp
+from free_knots import timed
 from scale import walk_problem
 
 SIZES = "17x6,24x6,32x6,40x6,48x6,64x6,128x6,256x6,256x7"
@@ -26,15 +24,6 @@ def previous_default(problem: hstraj.Problem) -> hstraj.Result:
     """The default without free knots until session 7: SLSQP up to 40 via-points, IPOPT beyond."""
     local = solve_sqp if problem.n_points <= 40 else solve_ipopt
     return local(problem, naive_start(problem))
-
-
-def timed(call, repeat):
-    walls, result = [], None
-    for _ in range(repeat):
-        began = time.perf_counter()
-        result = call()
-        walls.append(time.perf_counter() - began)
-    return statistics.median(walls), result
 
 
 def main() -> None:
