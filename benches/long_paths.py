@@ -11,10 +11,11 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+
 import hstraj
+from free_knots import timed
 from hstraj._ipopt import solve_ipopt
 from hstraj._sqp import naive_start, solve_sqp
-from free_knots import timed
 from scale import walk_problem
 
 SIZES = "17x6,24x6,32x6,40x6,48x6,64x6,128x6,256x6,256x7"
