@@ -52,6 +52,13 @@ pub struct Options {
     pub mu_init: f64,
     /// How far a start on a bound is pushed inside (IPOPT's `bound_push`, `bound_frac`).
     pub bound_push: f64,
+    /// The largest constraint violation (l1) the filter accepts, in units of the start's (at
+    /// least 1): IPOPT's `theta_max_fact`. IPOPT's 1e4 lets the naive starts of random
+    /// free-knot problems run off to violations of 5e3 and stall there (no restoration phase
+    /// here): 3 of 6 converged with it, 5 of 6 with 10 (tests/test_native.py). On long paths
+    /// without free knots 10 holds the steps back instead: 106 iterations at 256 x 7 against
+    /// 31 with 1e4 (the same end point; BENCHMARKS.md, "Long paths on the native method").
+    pub theta_max_factor: f64,
     /// One line per iteration on stderr (for development).
     pub print: bool,
 }
@@ -64,6 +71,7 @@ impl Default for Options {
             max_iterations: 1000,
             mu_init: 0.1,
             bound_push: 1e-2,
+            theta_max_factor: 10.0,
             print: false,
         }
     }
@@ -502,11 +510,8 @@ pub fn solve_analysed(
         }
         let theta = infeasibility_l1(&w, &p.s, &eval.g);
         let phi = barrier_value(&w, &p.x, &p.s, &eval, mu);
-        // The largest constraint violation the filter accepts. IPOPT's 1e4 (times the start's)
-        // let the naive starts of random problems run off to violations of 5e3 and stall
-        // there (no restoration phase here); 10 keeps them near the constraints (measured:
-        // 3 of 6 random naive starts converged with 1e4, 5 of 6 with 10; tests/test_native.py).
-        let theta_max = 1e1 * theta_start.max(1.0);
+        // The largest constraint violation the filter accepts (`Options::theta_max_factor`).
+        let theta_max = options.theta_max_factor * theta_start.max(1.0);
         let theta_min = 1e-4 * theta_start.max(1.0);
         let slope = barrier_slope(&w, &p, &gradient, &dx, &ds, mu);
         let accept = |trial_theta: f64, trial_phi: f64, alpha: f64, filter: &[(f64, f64)]| -> Option<bool> {

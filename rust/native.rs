@@ -19,7 +19,15 @@ pub const INTERVAL_FLOOR: f64 = 1e-3;
 /// parameter, 1e-3 with a push of 1e-6, reached worse local optima from the same starts at
 /// two and four free knots per interval; BENCHMARKS.md, "Native solver".)
 pub fn default_options() -> Options {
-    Options { tol: 1e-10, constraint_tol: 1e-10, max_iterations: 150, mu_init: 0.1, bound_push: 1e-2, print: false }
+    Options {
+        tol: 1e-10,
+        constraint_tol: 1e-10,
+        max_iterations: 150,
+        mu_init: 0.1,
+        bound_push: 1e-2,
+        theta_max_factor: 10.0,
+        print: false,
+    }
 }
 
 /// The variables the interior-point method iterates on. Which local optimum a solve reaches

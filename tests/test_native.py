@@ -103,11 +103,12 @@ def test_bad_starts_are_refused():
     assert core.native_solve(np.zeros((0, p.n_variables))) == []
 
 
-@pytest.mark.parametrize("tolerance", [0.0, -1e-12, float("nan"), float("inf")])
-def test_the_tolerance_must_be_positive_and_finite(tolerance):
+@pytest.mark.parametrize("option", ["tolerance", "theta_max_factor"])
+@pytest.mark.parametrize("value", [0.0, -1e-12, float("nan"), float("inf")])
+def test_the_options_must_be_positive_and_finite(option, value):
     p = hstraj.paper_problem().with_free_knots(1)
-    with pytest.raises(hstraj.InvalidArgumentError, match="tolerance"):
-        p._core.native_solve(np.array([naive_start(p)]), tolerance=tolerance)
+    with pytest.raises(hstraj.InvalidArgumentError, match=option):
+        p._core.native_solve(np.array([naive_start(p)]), **{option: value})
 
 
 def test_a_tighter_tolerance_takes_the_end_point_closer_to_the_optimum():

@@ -276,4 +276,5 @@ class CoreProblem:
         variables: Optional[Sequence[str]] = None,
         time_limit: Optional[float] = None,
         tolerance: Optional[float] = None,
+        theta_max_factor: Optional[float] = None,
     ) -> list[tuple[npt.NDArray[np.float64], str, int]]: ...

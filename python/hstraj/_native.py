@@ -46,14 +46,14 @@ def _distinct_runs(
     level: Problem,
     starts: Sequence[np.ndarray],
     variables: Sequence[str] = NATIVE_VARIABLES,
-    tolerance: Optional[float] = None,
+    **options: float,
 ) -> List[Tuple[Result, bool]]:
-    """`native_runs` of distinct starts, each in every one of `variables`, to `tolerance`
-    (the core's default where None)."""
+    """`native_runs` of distinct starts, each in every one of `variables`, with the core's
+    options replaced by `options` (`tolerance`, `theta_max_factor`)."""
     began = time.perf_counter()
     rows = np.array([z for z in starts for _ in variables])
     row_variables = list(variables) * len(starts)
-    runs = level._core.native_solve(rows, variables=row_variables, tolerance=tolerance)
+    runs = level._core.native_solve(rows, variables=row_variables, **options)
     wall_time = time.perf_counter() - began
     solved = [
         (
@@ -104,15 +104,18 @@ def solve_native(problem: Problem, x0, **counts) -> Result:
 
 #: The default's local solve without free knots beyond `_solve.AUTO_HS_UP_TO` via-points:
 #: the native method in scaled variables (raw ones, from the naive start, reach the
-#: iteration cap at 256 via-points), to this tolerance. With the core's 1e-10 the end point's
-#: total time is above the optimum by about 6e-12 per via-point (its last barrier parameter
-#: times the number of active limits: 1.6e-9 at 256 x 6), with 1e-12 below IPOPT's by 1e-11
-#: to 1.4e-10 for two more iterations (BENCHMARKS.md, "Long paths on the native method").
-LONG_PATH_TOLERANCE = 1e-12
+#: iteration cap at 256 via-points), with these options of the core. With its tolerance of
+#: 1e-10 the end point's total time is above the optimum by about 6e-12 per via-point (the
+#: last barrier parameter times the number of active limits: 1.6e-9 at 256 x 6), with 1e-12
+#: below IPOPT's by 1e-11 to 1.4e-10 for two more iterations. IPOPT's `theta_max_fact` of
+#: 1e4 instead of the core's 10 lets the first steps from the feasible naive start go
+#: further: 31 iterations at 256 x 7 instead of 106, the same end points (BENCHMARKS.md,
+#: "Long paths on the native method").
+LONG_PATH_OPTIONS = {"tolerance": 1e-12, "theta_max_factor": 1e4}
 
 
 def solve_long_path(problem: Problem, x0) -> Result:
-    """The native method from `x0` in scaled variables to `LONG_PATH_TOLERANCE`; where it
+    """The native method from `x0` in scaled variables with `LONG_PATH_OPTIONS`; where it
     does not converge, also IPOPT (where casadi can be imported) or the native method in
     both variable sets, and the better end point."""
     from ._ipopt import available, solve_ipopt
@@ -120,7 +123,7 @@ def solve_long_path(problem: Problem, x0) -> Result:
 
     began = time.perf_counter()
     z = _start(problem, x0)
-    ((result, converged),) = _distinct_runs(problem, [z], variables=("scaled",), tolerance=LONG_PATH_TOLERANCE)
+    ((result, converged),) = _distinct_runs(problem, [z], ("scaled",), **LONG_PATH_OPTIONS)
     if not converged:
         fallback = (solve_ipopt if available() else solve_native)(problem, z)
         result = best_of((result, dataclasses.replace(fallback, nit=fallback.nit + result.nit)))

@@ -354,8 +354,9 @@ impl CoreProblem {
     /// `variables` says, per start, which variables the method iterates on: "raw" (the
     /// default) or "scaled" (`native::Variables`). `tolerance` replaces the method's
     /// tolerance on the scaled KKT error (`native::default_options`, 1e-10), which also sets
-    /// its last barrier parameter (a tenth of it).
-    #[pyo3(signature = (starts, *, variables=None, time_limit=None, tolerance=None))]
+    /// its last barrier parameter (a tenth of it); `theta_max_factor` the largest constraint
+    /// violation its filter accepts, in units of the start's (`interior::Options`, 10).
+    #[pyo3(signature = (starts, *, variables=None, time_limit=None, tolerance=None, theta_max_factor=None))]
     fn native_solve<'py>(
         &self,
         py: Python<'py>,
@@ -363,13 +364,19 @@ impl CoreProblem {
         variables: Option<Vec<String>>,
         time_limit: Option<f64>,
         tolerance: Option<f64>,
+        theta_max_factor: Option<f64>,
     ) -> PyResult<Vec<NativeRunTuple<'py>>> {
+        use crate::error::{check_positive, Index};
         use rayon::prelude::*;
         let control = Control::with_time_limit(time_limit).map_err(to_py)?;
         let mut options = native::default_options();
         if let Some(tolerance) = tolerance {
-            crate::error::check_positive("tolerance", crate::error::Index::None, tolerance).map_err(to_py)?;
+            check_positive("tolerance", Index::None, tolerance).map_err(to_py)?;
             options.tol = tolerance;
+        }
+        if let Some(factor) = theta_max_factor {
+            check_positive("theta_max_factor", Index::None, factor).map_err(to_py)?;
+            options.theta_max_factor = factor;
         }
         let (rows, width) = (starts.shape()[0], starts.shape()[1]);
         let values = starts
