@@ -102,6 +102,14 @@ def solve_native(problem: Problem, x0, **counts) -> Result:
     )
 
 
+def ipopt_or_native():
+    """IPOPT (`solve_ipopt`), or where casadi cannot be imported `solve_native`, which needs
+    nothing but the core."""
+    from . import _ipopt
+
+    return _ipopt.solve_ipopt if _ipopt.available() else solve_native
+
+
 #: The default's local solve without free knots beyond `_solve.AUTO_HS_UP_TO` via-points:
 #: the native method in scaled variables (raw ones, from the naive start, reach the
 #: iteration cap at 256 via-points), with these options of the core. With its tolerance of
@@ -118,13 +126,12 @@ def solve_long_path(problem: Problem, x0) -> Result:
     """The native method from `x0` in scaled variables with `LONG_PATH_OPTIONS`; where it
     does not converge, also IPOPT (where casadi can be imported) or the native method in
     both variable sets, and the better end point."""
-    from ._ipopt import available, solve_ipopt
     from ._sqp import _start
 
     began = time.perf_counter()
     z = _start(problem, x0)
     ((result, converged),) = _distinct_runs(problem, [z], ("scaled",), **LONG_PATH_OPTIONS)
     if not converged:
-        fallback = (solve_ipopt if available() else solve_native)(problem, z)
+        fallback = ipopt_or_native()(problem, z)
         result = best_of((result, dataclasses.replace(fallback, nit=fallback.nit + result.nit)))
     return dataclasses.replace(result, wall_time=time.perf_counter() - began)

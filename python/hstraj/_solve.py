@@ -8,13 +8,12 @@ import dataclasses
 import time
 from typing import Any, Dict, Optional, Sequence
 
-from . import _ipopt
 from ._blas import one_blas_thread
 from ._continuation import continuation, insert_knots, interrupted_as, longest
 from ._core import HarmonyConfig, SearchRun
 from ._errors import invalid, shown, wrong_type
 from ._ipopt import solve_ipopt
-from ._native import solve_long_path, solve_native
+from ._native import ipopt_or_native, solve_long_path
 from ._problem import Problem
 from ._result import Result, Status, best_of
 from ._sqp import naive_start, solve_sqp
@@ -349,17 +348,11 @@ def _within_position_limits(problem: Problem, result: Result) -> Result:
     )
 
 
-def _long_path_solver():
-    """The local solver of "hybrid" beyond `SLSQP_UP_TO` via-points: IPOPT, or where casadi
-    cannot be imported the native method, which needs nothing but the core."""
-    return solve_ipopt if _ipopt.available() else solve_native
-
-
 def _search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Result:
     """Harmony Search, then SLSQP (IPOPT beyond `SLSQP_UP_TO` via-points) from its best: the
     better point, with the local solver's verdict and both solvers' counts."""
     result = harmony_search(problem, settings, time_limit=time_limit, progress=progress)
-    polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else _long_path_solver()
+    polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else ipopt_or_native()
     polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
     keep = best_of((polished, result))
     return Result(
