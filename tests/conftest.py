@@ -15,6 +15,19 @@ def random_problem(seed: int, n_joints: int, n_points: int, **kwargs) -> hstraj.
     )
 
 
+def with_limits(problem: hstraj.Problem, margin: float, **kwargs) -> hstraj.Problem:
+    """`problem` with position limits `margin` outside its via-points' range per joint
+    (`kwargs` replace other settings, `jerk_weight=` say)."""
+    w = problem.waypoints
+    settings = dict(
+        min_position=w.min(axis=0) - margin,
+        max_position=w.max(axis=0) + margin,
+        free_knots=problem.free_knots,
+        **kwargs,
+    )
+    return hstraj.Problem(w, problem.max_velocity, problem.max_acceleration, problem.max_jerk, **settings)
+
+
 def random_intervals(seed: int, problem: hstraj.Problem) -> np.ndarray:
     return np.random.default_rng(seed + 1000).uniform(0.2, 3.0, problem.n_intervals)
 

@@ -6,6 +6,7 @@ import pytest
 
 import hstraj
 from conftest import assert_respects_limits_densely, random_problem
+from hstraj._result import Result, Status
 
 # SLSQP from the naive start, polished: the best total time known for the paper's problem.
 PAPER_OPTIMUM = 8.530954416844
@@ -152,25 +153,47 @@ def test_ipopt_with_position_limits_and_the_jerk_objective(paper):
     limited = hstraj.Problem(
         paper.waypoints, paper.max_velocity, paper.max_acceleration, paper.max_jerk, min_position=lo, max_position=hi
     )
-    # IPOPT holds position limits at the knots; the exact check between them is the core's.
-    r = hstraj.solve(limited, method="ipopt")
-    assert r.x.shape == (5,) and np.isfinite(r.total_time)
+    # IPOPT holds position limits between knots too (the core's certificates), by itself.
+    r = hstraj._ipopt.solve_ipopt(limited, hstraj._sqp.naive_start(limited))
+    assert r.x.shape == (5,) and r.feasible and r.success, r.message
+    assert_respects_limits_densely(r)
+
+
+def _one_degree_outside():
+    base = hstraj.paper_problem()
+    lo, hi = base.waypoints.min(axis=0) - 1.0, base.waypoints.max(axis=0) + 1.0
+    return hstraj.Problem(
+        base.waypoints, base.max_velocity, base.max_acceleration, base.max_jerk, min_position=lo, max_position=hi
+    )
 
 
 def test_tight_position_limits_give_a_feasible_result_whatever_the_local_solver():
-    # Limits 1 deg outside the via-points' range: IPOPT (which holds them at the knots only)
-    # ends 0.1 deg outside between knots, and an SLSQP polish from Harmony Search's point has
-    # stopped early (SciPy 1.13). Every method but the pure search returns a feasible motion.
-    base = hstraj.paper_problem()
-    lo, hi = base.waypoints.min(axis=0) - 1.0, base.waypoints.max(axis=0) + 1.0
-    p = hstraj.Problem(
-        base.waypoints, base.max_velocity, base.max_acceleration, base.max_jerk, min_position=lo, max_position=hi
-    )
+    # Limits 1 deg outside the via-points' range. IPOPT solves the core's formulation, whose
+    # certificates hold the limits between knots (on casadi's own model, which held them at
+    # the knots only, it ended 0.1 deg outside), and reaches the default's optimum (1e-6 s
+    # below it: SLSQP, the default's local solver here, stops that far short); an
+    # SLSQP polish from Harmony Search's point has stopped early (SciPy 1.13). Every method
+    # but the pure search returns a feasible motion.
+    p = _one_degree_outside()
     raw = hstraj._ipopt.solve_ipopt(p, hstraj._sqp.naive_start(p))
-    assert not raw.feasible  # what the guard is for
+    assert raw.feasible and raw.success, raw.message
+    assert_respects_limits_densely(raw)
+    default = hstraj.solve(p).total_time
+    assert default - 2e-6 < raw.total_time < default + 1e-9
     for method in ("auto", "sqp", "ipopt", "hybrid"):
         r = hstraj.solve(p, method=method)
         assert r.feasible, (method, r.evaluation.max_violation, r.message)
         assert_respects_limits_densely(r)
+
+
+def test_the_guard_replaces_a_motion_outside_the_position_limits(monkeypatch):
+    # A back end that returns a motion outside a position limit (the naive start, 0.06 rad
+    # outside between knots), scripted: the guard's fallbacks find a feasible one, and say so.
+    p = _one_degree_outside()
+    outside = Result(p, hstraj._sqp.naive_start(p), method="ipopt", status=Status.CONVERGED, message="scripted")
+    assert not outside.feasible
+    monkeypatch.setattr(hstraj._solve, "solve_ipopt", lambda problem, x0=None, **counts: outside)
     guarded = hstraj.solve(p, method="ipopt")
-    assert guarded.method == "ipopt" and "position limit" in guarded.message
+    assert guarded.feasible and guarded.method == "ipopt"
+    assert "after ipopt violated a position limit" in guarded.message
+    assert_respects_limits_densely(guarded)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import assert_respects_limits_densely, random_problem
+from conftest import assert_respects_limits_densely, random_problem, with_limits
 from hstraj._continuation import continuation
 from hstraj._ipopt import IpoptSolver
 from hstraj._result import Result
@@ -17,19 +17,6 @@ from hstraj._sqp import naive_start
 def native(problem, z, variables="raw"):
     x, status, iterations = problem._core.native_solve(np.array([z]), variables=[variables])[0]
     return Result(problem, x, method="native", status="converged"), status, iterations
-
-
-def with_limits(problem, margin):
-    w = problem.waypoints
-    return hstraj.Problem(
-        w,
-        problem.max_velocity,
-        problem.max_acceleration,
-        problem.max_jerk,
-        min_position=w.min(axis=0) - margin,
-        max_position=w.max(axis=0) + margin,
-        free_knots=problem.free_knots,
-    )
 
 
 CASES = [

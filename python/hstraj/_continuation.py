@@ -103,9 +103,10 @@ def random_starts(problem: Problem, count: int, seed: int = 0) -> List[np.ndarra
 
 
 def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List[Result]:
-    """Where every IPOPT solve of a level violates a position limit between knots (IPOPT
-    holds them at the knots only): SLSQP, whose constraints hold them between knots too,
-    from each insertion start in turn until one ends feasible; and those starts themselves,
+    """Where no solve of a level ends within the position limits (both interior-point
+    methods hold them between knots, on the core's certificates, and neither returns a
+    worse point than a feasible start, so this is a safety net): SLSQP from each insertion
+    start in turn until one ends feasible; and those starts themselves,
     the previous level's motion with the new knots on it, which are feasible whenever that
     motion was. So a level is never worse than the one before. (SciPy 1.13's SLSQP stopped
     on "Singular matrix E in LSQ subproblem" from the first start of the paper's problem

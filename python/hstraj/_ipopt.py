@@ -1,22 +1,18 @@
-"""The interior-point method: IPOPT (through casadi, which bundles it) on the simultaneous
-formulation of the timing problem.
+"""The interior-point method: IPOPT (through casadi, which bundles it) on the core's
+simultaneous formulation of the timing problem (`rust/simultaneous.rs`).
 
 SLSQP sees the reduced problem (intervals and free positions only, accelerations solved
 inside every evaluation): its Jacobian is dense and its QP has every constraint of every
 knot, so its cost grows with the cube of the problem and it stalls where many limits are
 active together (measured: BENCHMARKS.md). Here the knot accelerations are variables too and
 the spline equations are equality constraints, so every constraint involves a few
-neighbouring variables, casadi gives IPOPT exact sparse first and second derivatives, and
-interior-point iterations do not care how many constraints are active.
-
-Velocity on an interval is the quadratic ``v(s)``, ``s`` in [0, 1]; its limit must hold at
-the interior extremum too, which exists only where acceleration changes sign. That case
-split is not smooth, so each side of the limit is written as an exact smooth certificate
-instead (Lukacs: a quadratic ``p`` is >= 0 on [0, 1] if and only if ``p(s) - lam s (1 - s)`` is
-a nonnegative quadratic for some ``lam >= 0``), with one auxiliary ``lam`` per interval,
-joint and side. The acceleration limits are bounds, the jerk limits linear in the
-accelerations over the interval. Position limits are enforced at the knots here; the exact
-check between knots is the core's (`solve` polishes with SLSQP when it fails).
+neighbouring variables, and interior-point iterations do not care how many constraints are
+active. The core owns that formulation (variables, constraints, exact sparse Jacobian and
+Hessian of the Lagrangian; its velocity and position limits are exact certificates, so they
+hold between knots too); this module only hands it to IPOPT through casadi callbacks
+(`_Model`) and turns IPOPT's end point into a `Result`. It writes no spline equation: it is
+the reference the core's own interior-point method (`_native`) is tested and measured
+against, on the same formulation.
 """
 
 from __future__ import annotations
@@ -30,6 +26,7 @@ from typing import Iterator, List, Optional
 
 import numpy as np
 
+from ._errors import NumericalRangeError
 from ._problem import Problem
 from ._result import Result, Status
 
@@ -53,13 +50,7 @@ FREE_KNOT_TOL = 1e-12
 #: The rest is where the time of one solve went at 128 x 6 (BENCHMARKS.md, "Scale"): MUMPS
 #: with its automatic ordering spent 0.39 s of IPOPT's 0.49 s in the linear solves;
 #: approximate minimum degree (pivot order 0) without MUMPS's scaling needs 0.15 s for the
-#: same optimum (to 1e-14). Expanding the MX model to one SX graph makes an iteration cheaper,
-#: but casadi's SX derivatives of that graph cost more than the iterations save, and grow
-#: faster than the problem (0.07 s at 16 via-points, 0.7 s at 128, 1.8 s at 256 x 7); the MX
-#: model of mapped SX functions is differentiated per interval instead. Both together, side by
-#: side: 1.24 -> 0.54 s at 128 x 6, 4.3 -> 2.3 s at 256 x 7, 0.17 -> 0.12 s at 32 x 6.
-#: Free-knot problems keep IPOPT's defaults and the expanded model: their portfolio was
-#: measured under them, and it solves one model from many starts.
+#: same optimum (to 1e-14).
 FEASIBLE_START_OPTIONS = {
     "ipopt.mu_init": 1e-3,
     "ipopt.bound_push": 1e-6,
@@ -67,7 +58,6 @@ FEASIBLE_START_OPTIONS = {
     "ipopt.mumps_pivot_order": 0,
     "ipopt.mumps_permuting_scaling": 0,
     "ipopt.mumps_scaling": 0,
-    "expand": False,
 }
 #: Smallest interval, relative to the start's mean interval. Where IPOPT would let two knots
 #: merge (intervals of 1e-6 s), the spline system is so ill-conditioned that the exact time
@@ -103,148 +93,119 @@ def available() -> bool:
     return True
 
 
-def _interval_function():
-    """The constraints of one interval of one joint, as a small SX function that the model
-    maps over every interval and joint (casadi differentiates it once, not once per use):
-    start velocity and jerk as fractions of their limits, and for each side of the velocity
-    limit its certificate ``4 c0 (c2 + lam) - (c1 - lam)^2 >= 0`` and ``c2 + lam >= 0``, where
-    ``p(s) = c0 + c1 s + c2 s^2 = 1 -+ v(s) / VC`` on [0, 1]."""
-    ca = _casadi()
-    h, q0, q1, a0, a1, lam_up, lam_down, vc, jc = (ca.SX.sym(name) for name in "h q0 q1 a0 a1 lu ld vc jc".split())
-    v0 = (q1 - q0) / h - h * (2 * a0 + a1) / 6
-    out = [v0 / vc, (a1 - a0) / (h * jc)]
-    for sign, lam in ((1.0, lam_up), (-1.0, lam_down)):
-        c0 = 1 - sign * v0 / vc
-        c1 = -sign * a0 * h / vc
-        c2 = -sign * (a1 - a0) * h / (2 * vc)
-        out += [4 * c0 * (c2 + lam) - (c1 - lam) ** 2, c2 + lam]
-    return ca.Function("interval", [h, q0, q1, a0, a1, lam_up, lam_down, vc, jc], [ca.vertcat(*out)])
+class _Pattern:
+    """A structure of the core (triplets, as `SimultaneousModel` gives them) as casadi's
+    compressed-column sparsity, and the map of the core's values onto its nonzeros (entries
+    the core lists twice are summed)."""
+
+    def __init__(self, n_rows: int, n_cols: int, rows: np.ndarray, cols: np.ndarray) -> None:
+        ca = _casadi()
+        keys, self._slot = np.unique(np.asarray(cols) * n_rows + np.asarray(rows), return_inverse=True)
+        self.sparsity = ca.Sparsity.triplet(n_rows, n_cols, (keys % n_rows).tolist(), (keys // n_rows).tolist())
+        self._count = len(keys)
+
+    def nonzeros(self, values: np.ndarray) -> np.ndarray:
+        return np.bincount(self._slot, weights=values, minlength=self._count)
 
 
-def _continuity_function():
-    """Velocity continuity at one interior knot of one joint, in units of its acceleration
-    limit, as a small SX function the model maps over every knot and joint."""
-    ca = _casadi()
-    hl, hr, ql, q, qr, al, a, ar, ac = (ca.SX.sym(name) for name in "hl hr ql q qr al a ar ac".split())
-    residual = hl * al + 2 * (hl + hr) * a + hr * ar - 6 * ((qr - q) / hr - (q - ql) / hl)
-    return ca.Function("continuity", [hl, hr, ql, q, qr, al, a, ar, ac], [residual / ac])
+def _oracle(name: str, inputs, outputs, function):
+    """A casadi function evaluated by `function` (the nonzeros of each input in, those of
+    each output out, as numpy vectors): how IPOPT reaches the core. `inputs` and `outputs`
+    are `(name, sparsity)` pairs. casadi's buffer protocol hands over its own memory:
+    converting to and from casadi matrices instead cost 100-180 us per vector of 3,000
+    values, as much as the core's evaluations (measured)."""
+    import casadi as ca  # as in `_stop_request`: a class needs the module by name
+
+    class Oracle(ca.Callback):
+        def __init__(self) -> None:
+            ca.Callback.__init__(self)
+            self.construct(name, {})
+
+        def get_n_in(self):
+            return len(inputs)
+
+        def get_n_out(self):
+            return len(outputs)
+
+        def get_name_in(self, i):
+            return inputs[i][0]
+
+        def get_name_out(self, i):
+            return outputs[i][0]
+
+        def get_sparsity_in(self, i):
+            return inputs[i][1]
+
+        def get_sparsity_out(self, i):
+            return outputs[i][1]
+
+        def has_eval_buffer(self):
+            return True
+
+        def eval_buffer(self, arg, res):
+            values = function(*(np.frombuffer(a, dtype=float) for a in arg))
+            for out, value in zip(res, values):
+                if out is not None:  # an output casadi does not ask for this time
+                    np.frombuffer(out, dtype=float)[:] = value
+            return 0
+
+    return Oracle()
 
 
 class _Model:
-    """The NLP of one problem: variables ``[h, free, a, lam_up, lam_down]`` (the free
-    positions, the interior knot accelerations and the certificates as column-major
-    (N, count) matrices), the constraints ``g`` and their bounds. Built from mapped small
-    functions in an MX graph: Python work and casadi's derivative work grow with the number
-    of distinct operations, not with the problem's size."""
+    """IPOPT's view of the core's simultaneous formulation (`SimultaneousModel`: the
+    variables, constraints, exact sparse Jacobian and Hessian of `rust/simultaneous.rs`),
+    with the objective divided by the parameter `p` (its value at the start, so that it is
+    of order one). Every function IPOPT calls is the core's, through casadi callbacks: no
+    spline equation is written here. The position limits are the core's certificates, so
+    they hold between knots too."""
 
     def __init__(self, problem: Problem) -> None:
         ca = _casadi()
         self.problem = problem
-        n, nj, nf = problem.n_knots, problem.n_joints, problem.n_free
-        kinds = list(problem.knot_kinds)
-        self.n, self.nj = n, nj
-        h = ca.MX.sym("h", n - 1)
-        free = ca.MX.sym("free", nj, nf)
-        inner = ca.MX.sym("a", nj, n - 2)
-        lam_up, lam_down = ca.MX.sym("lam_up", nj, n - 1), ca.MX.sym("lam_down", nj, n - 1)
-        self.sizes = (n - 1, nf * nj, (n - 2) * nj, 2 * (n - 1) * nj)
-        w = np.asarray(problem.waypoints, dtype=float)
-        zeros = ca.DM.zeros(nj, 1)
-        accelerations = ca.horzcat(zeros, inner, zeros)
-        via, f, columns = 0, 0, []
-        for k, kind in enumerate(kinds):
-            if kind == "via":
-                columns.append(ca.DM(w[via]))
-                via += 1
-            elif kind == "free":
-                columns.append(free[:, f])
-                f += 1
-            elif k == 1:
-                columns.append(ca.DM(w[0]) + h[0] ** 2 * inner[:, 0] / 6)
-            else:
-                columns.append(ca.DM(w[-1]) + h[n - 2] ** 2 * inner[:, n - 3] / 6)
-        positions = ca.horzcat(*columns)  # (N, n)
-        count = nj * (n - 1)
-
-        def row(matrix):
-            return ca.reshape(matrix, 1, matrix.numel())
-
-        intervals = ca.repmat(h.T, nj, 1)  # (N, n - 1)
-        limits = [
-            np.repeat(np.asarray(v, dtype=float)[:, None], n - 1, axis=1)
-            for v in (problem.max_velocity, problem.max_jerk)
-        ]
-        per_interval = _interval_function().map(count)(
-            row(intervals),
-            row(positions[:, :-1]),
-            row(positions[:, 1:]),
-            row(accelerations[:, :-1]),
-            row(accelerations[:, 1:]),
-            row(lam_up),
-            row(lam_down),
-            ca.DM(limits[0]).reshape((1, count)),
-            ca.DM(limits[1]).reshape((1, count)),
-        )  # (6, count), column i * N + j
-        knots = nj * (n - 2)
-        ac = np.repeat(np.asarray(problem.max_acceleration, dtype=float)[:, None], n - 2, axis=1)
-        continuity = _continuity_function().map(knots)(
-            row(intervals[:, :-1]),
-            row(intervals[:, 1:]),
-            row(positions[:, :-2]),
-            row(positions[:, 1:-1]),
-            row(positions[:, 2:]),
-            row(accelerations[:, :-2]),
-            row(accelerations[:, 1:-1]),
-            row(accelerations[:, 2:]),
-            ca.DM(ac).reshape((1, knots)),
+        core = self.core = problem._core.simultaneous_model()
+        n, m = core.n_variables, core.n_constraints
+        jacobian = _Pattern(m, n, *core.jacobian_structure())
+        rows, cols = core.hessian_structure()
+        hessian = _Pattern(n, n, cols, rows)  # the core's lower triangle, transposed: IPOPT's upper
+        dense = ca.Sparsity.dense
+        x, p = ("x", dense(n, 1)), ("p", dense(1, 1))
+        self.oracles = (
+            _oracle("hstraj_f", [x, p], [("f", dense(1, 1))], lambda x, p: [core.objective(x) / p[0]]),
+            _oracle("hstraj_g", [x, p], [("g", dense(m, 1))], lambda x, p: [core.constraints(x)]),
+            _oracle(
+                "hstraj_grad_f",
+                [x, p],
+                [("f", dense(1, 1)), ("grad_f_x", dense(n, 1))],
+                lambda x, p: [core.objective(x) / p[0], core.objective_gradient(x) / p[0]],
+            ),
+            _oracle(
+                "hstraj_jac_g",
+                [x, p],
+                [("g", dense(m, 1)), ("jac_g_x", jacobian.sparsity)],
+                lambda x, p: [core.constraints(x), jacobian.nonzeros(core.jacobian(x))],
+            ),
+            _oracle(
+                "hstraj_hess_lag",
+                [x, p, ("lam_f", dense(1, 1)), ("lam_g", dense(m, 1))],
+                [("hess_gamma_x_x", hessian.sparsity)],
+                lambda x, p, lam_f, lam_g: [hessian.nonzeros(core.hessian(x, lam_f[0] / p[0], lam_g))],
+            ),
         )
-        # Grouped by kind: every start velocity, every jerk, then the certificates.
-        g = [continuity.T, ca.reshape(per_interval.T, -1, 1)]
-        # Bounds, in the order of `g`: continuity 0; per interval (column-major over the six
-        # rows): start velocity in [-1, 1] (the first interval starts at rest, so any value
-        # it has is 0), jerk in [-1, 1], certificates >= 0.
-        lower = [np.zeros(knots), np.concatenate([np.full(count, -1.0), np.full(count, -1.0), np.zeros(4 * count)])]
-        upper = [np.zeros(knots), np.concatenate([np.ones(count), np.ones(count), np.full(4 * count, np.inf)])]
-        if problem.min_position is not None:
-            low, high = np.asarray(problem.min_position, dtype=float), np.asarray(problem.max_position, dtype=float)
-            chosen = [k for k, kind in enumerate(kinds) if kind != "via"]
-            span = ca.DM(np.repeat((high - low)[:, None], len(chosen), axis=1))
-            base = ca.DM(np.repeat(low[:, None], len(chosen), axis=1))
-            g.append(ca.reshape((positions[:, chosen] - base) / span, -1, 1))
-            lower.append(np.zeros(nj * len(chosen)))
-            upper.append(np.ones(nj * len(chosen)))
-        objective = problem.time_weight * nj * ca.sum1(h)
-        if problem.jerk_weight:
-            jumps = accelerations[:, 1:] - accelerations[:, :-1]
-            objective = objective + problem.jerk_weight * ca.sum2(ca.sum1(jumps**2 / intervals))
-        self.x = ca.vertcat(h, ca.vec(free), ca.vec(inner), ca.vec(lam_up), ca.vec(lam_down))
-        self.f = objective
-        self.g = ca.vertcat(*g)
-        self.lbg, self.ubg = np.concatenate(lower), np.concatenate(upper)
-        self.velocity_limits = np.asarray(problem.max_velocity, dtype=float)
+        self.x, self.p = ca.MX.sym("x", n), ca.MX.sym("p")
+        f, g, grad_f, jac_g, hess_lag = self.oracles
+        self.f, self.g = f(self.x, self.p), g(self.x, self.p)
+        self.derivatives = {"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag}
+        self.lbg, self.ubg = core.constraint_bounds()
 
     def bounds(self, h_floor: float):
-        nh, nfree, na, nlam = self.sizes
-        ac = np.tile(np.asarray(self.problem.max_acceleration, dtype=float), self.n - 2)
-        lbx = np.concatenate([np.full(nh, h_floor), np.full(nfree, -np.inf), -ac, np.zeros(nlam)])
-        ubx = np.concatenate([np.full(nh, np.inf), np.full(nfree, np.inf), ac, np.full(nlam, np.inf)])
-        return lbx, ubx
+        return self.core.variable_bounds(h_floor)
 
-    def start(self, z: np.ndarray) -> np.ndarray:
-        """The full variable vector at the decision vector `z`: accelerations from the core's
-        spline, and each certificate's `lam` at the value that best certifies it."""
-        problem = self.problem
-        nh = problem.n_intervals
-        tr = problem.trajectory(z[:nh], z[nh:].reshape(problem.n_free, problem.n_joints) if problem.n_free else None)
-        q, a, h = tr.knot_positions, tr.knot_accelerations, np.diff(tr.knot_times)
-        vc = self.velocity_limits
-        v0 = (q[1:] - q[:-1]) / h[:, None] - h[:, None] * (2 * a[:-1] + a[1:]) / 6
-        lam = []
-        for sign in (1.0, -1.0):
-            c0 = 1 - sign * v0 / vc
-            c1 = -sign * a[:-1] * h[:, None] / vc
-            lam.append(np.maximum(0.0, c1 + 2 * c0).ravel())  # (interval, joint): column-major (N, n - 1)
-        return np.concatenate([z, a[1:-1].ravel(), *lam])
+    def start(self, z: np.ndarray) -> Optional[np.ndarray]:
+        """The full variable vector at the decision vector `z` (the core's: accelerations
+        from the spline, each certificate at its best value), or None where the spline at
+        `z` is not finite."""
+        return self.core.start(np.ascontiguousarray(z, dtype=float))
 
 
 @contextlib.contextmanager
@@ -315,7 +276,6 @@ class IpoptSolver:
         ca = _casadi()
         self.problem = problem
         self.model = _Model(problem)
-        self._objective_unit = ca.MX.sym("unit")
         # Set by `_interrupts` during a solve; the callback must live as long as the solver.
         self._interrupted = [False]
         self._stop_request = _stop_request(self.model.x.numel(), self.model.g.numel(), 1, self._interrupted)
@@ -323,7 +283,7 @@ class IpoptSolver:
         self.solver = ca.nlpsol(
             "hstraj",
             "ipopt",
-            {"x": self.model.x, "p": self._objective_unit, "f": self.model.f / self._objective_unit, "g": self.model.g},
+            {"x": self.model.x, "p": self.model.p, "f": self.model.f, "g": self.model.g},
             {
                 "ipopt.print_level": 0,
                 "ipopt.sb": "yes",
@@ -335,9 +295,11 @@ class IpoptSolver:
                 "ipopt.compl_inf_tol": complementarity,
                 "ipopt.max_iter": MAX_ITER,
                 "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
-                # Built as MX (cheap to build and differentiate), evaluated as SX (fast per
-                # iteration), unless FEASIBLE_START_OPTIONS say otherwise.
-                "expand": True,
+                # The core's derivatives (`_Model`); casadi is asked for none of its own.
+                **self.model.derivatives,
+                "no_nlp_grad": True,
+                "calc_lam_p": False,
+                "calc_lam_x": False,
                 "iteration_callback": self._stop_request,
                 "iteration_callback_step": STOP_CHECK_EVERY_FREE if problem.n_free else 1,
                 **({} if problem.n_free else FEASIBLE_START_OPTIONS),
@@ -350,8 +312,10 @@ class IpoptSolver:
         problem, model = self.problem, self.model
         began = time.perf_counter()
         nh = problem.n_intervals
-        lbx, ubx = model.bounds(INTERVAL_FLOOR * float(np.mean(z0[:nh])))
         start = model.start(z0)
+        if start is None:
+            raise NumericalRangeError("x0: the spline at this start is not finite", quantity="x0")
+        lbx, ubx = model.bounds(INTERVAL_FLOOR * float(np.mean(z0[:nh])))
         start[:nh] = np.maximum(start[:nh], lbx[:nh])
         unit = float(problem._core.objective(z0))
         # The handler sets the flag the iteration callback reads.
@@ -359,7 +323,7 @@ class IpoptSolver:
             solution = self.solver(x0=start, p=unit, lbx=lbx, ubx=ubx, lbg=model.lbg, ubg=model.ubg)
         stats = self.solver.stats()
         x = np.array(solution["x"]).ravel()
-        z = x[: nh + problem.n_free * problem.n_joints].copy()
+        z = x[: model.core.n_decision].copy()
         z[:nh] = np.maximum(z[:nh], lbx[:nh])
         free = z[nh:].reshape(problem.n_free, problem.n_joints) if problem.n_free else None
         score = problem._core.score(z[:nh], free)

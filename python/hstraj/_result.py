@@ -39,8 +39,8 @@ class Status(str, enum.Enum):
     CONVERGED = "converged"
     #: SLSQP stopped without converging (iteration limit, failed line search).
     STOPPED = "stopped"
-    #: A local solver met its tolerance at a point outside a limit (IPOPT holds position
-    #: limits at the knots only): never a success. `Result` sets it in place of
+    #: A local solver met its tolerance at a point outside a limit (SLSQP stalled outside a
+    #: position limit, say): never a success. `Result` sets it in place of
     #: ``converged`` wherever the point is not feasible.
     INFEASIBLE = "infeasible"
 

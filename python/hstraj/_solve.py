@@ -131,7 +131,7 @@ def solve(
         bounds=bounds,
     )
     # Every path ends in the one position-limit guard (no method holds the limits between
-    # knots on every problem: IPOPT holds them at the knots, SLSQP can stall outside them).
+    # knots on every problem: SLSQP can stall outside them).
     # One BLAS thread, so that the bits do not depend on where the solve runs (`_blas`).
     with one_blas_thread():
         return _solve_guarded(problem, method, config, given, time_limit, progress, x0)
@@ -283,7 +283,7 @@ def _within_position_limits(problem: Problem, result: Result) -> Result:
     """`result`, or, where it violates a position limit, the best (by `rank_key`: the least
     violating first) of it and of fallbacks tried in turn until one is feasible: SLSQP from
     it, SLSQP from the naive start, and Harmony Search (which ranks by violation first) then
-    SLSQP. IPOPT holds position limits at the knots only, and SLSQP can stall outside them
+    SLSQP. SLSQP can stall outside position limits
     ("Singular matrix E in LSQ subproblem" or "Inequality constraints incompatible", seen on
     a 7-joint Franka Panda problem where Harmony Search then SLSQP finds a feasible 9.374 s
     motion). With free knots the search is of the spline without them, its motion with the

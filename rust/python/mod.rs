@@ -6,6 +6,7 @@ mod config;
 mod errors;
 mod problem;
 mod results;
+mod simultaneous;
 mod trajectory;
 
 use pyo3::prelude::*;
@@ -20,6 +21,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::PyEvaluation>()?;
     m.add_class::<results::PyScore>()?;
     m.add_class::<results::PySearchRun>()?;
+    m.add_class::<simultaneous::PySimultaneousModel>()?;
     m.add_class::<trajectory::PyTrajectory>()?;
     m.add_class::<trajectory::PySamples>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

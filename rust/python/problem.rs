@@ -13,6 +13,7 @@ use super::arrays::{matrix, slice, vector};
 use super::config::PyHarmonyConfig;
 use super::errors::{internal_error, to_py, wrong_type};
 use super::results::{PyEvaluation, PyScore, PySearchRun};
+use super::simultaneous::PySimultaneousModel;
 use super::trajectory::PyTrajectory;
 use crate::error::HstrajError;
 use crate::evaluate::Evaluator;
@@ -200,6 +201,12 @@ impl CoreProblem {
     fn default_free_positions(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
         let p = &self.problem;
         matrix(py, p.n_free(), p.n_joints(), p.default_free_positions())
+    }
+
+    /// The simultaneous formulation of this problem (`SimultaneousModel`), its structure
+    /// computed once: what IPOPT solves (`hstraj._ipopt`).
+    fn simultaneous_model(&self) -> PySimultaneousModel {
+        PySimultaneousModel::new(crate::simultaneous::SimultaneousNlp::new(&self.problem))
     }
 
     /// Raises the core's error unless `intervals` are `n_points + 1` positive finite numbers;
