@@ -186,10 +186,17 @@ def _solve_level(
     unconverged = [z for z, (_, converged) in zip(starts, mine) if not converged]
     results = [r for r, _ in mine]
     if unconverged and _ipopt.available():
-        solver = _ipopt.IpoptSolver(level)
+        solver = _ipopt.IpoptSolver(level, max_iterations=FALLBACK_MAX_ITER)
         results += [solver.solve(z) for z in unconverged]
     return results + [r for r, converged in theirs if converged]
 
+
+#: IPOPT's iterations per solve where it follows the native method (a tenth of them need
+#: more than 150, and from such starts IPOPT converges in 42 to 569; measured on the 22
+#: benchmark problems and the paper's with position limits, BENCHMARKS.md "IPOPT on the
+#: core's formulation"). The solves that reached IPOPT's own cap of 1000 there never ended
+#: better than the level's best, and were a quarter of the default's time on those problems.
+FALLBACK_MAX_ITER = 600
 
 #: Random starts the native path adds at the last level: extra chances at a better local
 #: optimum, solved by the native method alone (where it does not converge no IPOPT follows).

@@ -270,9 +270,10 @@ def _stop_request(n_x: int, n_g: int, n_p: int, flag: List[bool]):
 
 
 class IpoptSolver:
-    """IPOPT on the simultaneous formulation of one problem, built once for many starts."""
+    """IPOPT on the simultaneous formulation of one problem, built once for many starts, at
+    most `max_iterations` iterations a solve."""
 
-    def __init__(self, problem: Problem) -> None:
+    def __init__(self, problem: Problem, *, max_iterations: int = MAX_ITER) -> None:
         ca = _casadi()
         self.problem = problem
         self.model = _Model(problem)
@@ -293,7 +294,7 @@ class IpoptSolver:
                 # of the end point then costs that much time (1.5e-9 relative, measured).
                 "ipopt.constr_viol_tol": tol,
                 "ipopt.compl_inf_tol": complementarity,
-                "ipopt.max_iter": MAX_ITER,
+                "ipopt.max_iter": max_iterations,
                 "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
                 # The core's derivatives (`_Model`); casadi is asked for none of its own.
                 **self.model.derivatives,
