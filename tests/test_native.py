@@ -117,6 +117,22 @@ def test_a_tighter_tolerance_takes_the_end_point_closer_to_the_optimum():
     assert tight.total_time <= reference * (1 + 1e-11) < loose.total_time
 
 
+def test_an_iteration_cap_stops_a_solve_where_the_full_one_would_go_on():
+    # Solves are deterministic: capped at k iterations, a solve ends after exactly k of the
+    # full solve's, with a motion no slower than its start (the cap is how one measures where
+    # a solve stands after k iterations: BENCHMARKS.md, "Racing the portfolio's starts").
+    p = hstraj.paper_problem().with_free_knots(1)
+    z = naive_start(p)
+    (_, status, full), (x, capped, iterations) = (
+        p._core.native_solve(np.array([z]), max_iterations=cap)[0] for cap in (None, 5)
+    )
+    assert full > 5 and status in ("converged", "acceptable")
+    assert (capped, iterations) == ("max_iterations", 5)
+    assert Result(p, x, method="native", status="stopped").total_time <= Result(
+        p, z, method="native", status="stopped"
+    ).total_time * (1 + 1e-12)
+
+
 def test_the_variable_sets_are_checked():
     p = hstraj.paper_problem().with_free_knots(1)
     starts = np.array([naive_start(p)] * 2)

@@ -300,4 +300,5 @@ class CoreProblem:
         time_limit: Optional[float] = None,
         tolerance: Optional[float] = None,
         theta_max_factor: Optional[float] = None,
+        max_iterations: Optional[int] = None,
     ) -> list[tuple[npt.NDArray[np.float64], str, int]]: ...

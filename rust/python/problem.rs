@@ -361,9 +361,10 @@ impl CoreProblem {
     /// `variables` says, per start, which variables the method iterates on: "raw" (the
     /// default) or "scaled" (`native::Variables`). `tolerance` replaces the method's
     /// tolerance on the scaled KKT error (`native::default_options`, 1e-10), which also sets
-    /// its last barrier parameter (a tenth of it); `theta_max_factor` the largest constraint
+    /// its last barrier parameter (a tenth of it); `max_iterations` its iteration cap (150);
+    /// `theta_max_factor` the largest constraint
     /// violation its filter accepts, in units of the start's (`interior::Options`, 10).
-    #[pyo3(signature = (starts, *, variables=None, time_limit=None, tolerance=None, theta_max_factor=None))]
+    #[pyo3(signature = (starts, *, variables=None, time_limit=None, tolerance=None, theta_max_factor=None, max_iterations=None))]
     fn native_solve<'py>(
         &self,
         py: Python<'py>,
@@ -372,6 +373,7 @@ impl CoreProblem {
         time_limit: Option<f64>,
         tolerance: Option<f64>,
         theta_max_factor: Option<f64>,
+        max_iterations: Option<usize>,
     ) -> PyResult<Vec<NativeRunTuple<'py>>> {
         use crate::error::{check_positive, Index};
         use rayon::prelude::*;
@@ -384,6 +386,9 @@ impl CoreProblem {
         if let Some(factor) = theta_max_factor {
             check_positive("theta_max_factor", Index::None, factor).map_err(to_py)?;
             options.theta_max_factor = factor;
+        }
+        if let Some(cap) = max_iterations {
+            options.max_iterations = cap;
         }
         let (rows, width) = (starts.shape()[0], starts.shape()[1]);
         let values = starts
