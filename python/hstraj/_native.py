@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Dict, List, Sequence, Tuple
+from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
@@ -46,7 +46,7 @@ def _distinct_runs(
     level: Problem,
     starts: Sequence[np.ndarray],
     variables: Sequence[str] = NATIVE_VARIABLES,
-    **options: float,
+    **options: Any,
 ) -> List[Tuple[Result, bool]]:
     """`native_runs` of distinct starts, each in every one of `variables`, with the core's
     options replaced by `options` (`tolerance`, `theta_max_factor`)."""

@@ -365,6 +365,7 @@ impl CoreProblem {
     /// `theta_max_factor` the largest constraint
     /// violation its filter accepts, in units of the start's (`interior::Options`, 10).
     #[pyo3(signature = (starts, *, variables=None, time_limit=None, tolerance=None, theta_max_factor=None, max_iterations=None))]
+    #[allow(clippy::too_many_arguments)]
     fn native_solve<'py>(
         &self,
         py: Python<'py>,
