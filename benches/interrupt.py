@@ -27,13 +27,12 @@ except KeyboardInterrupt:
 IPOPT_CHILD = """
 import time, numpy as np, hstraj
 from hstraj._ipopt import IpoptSolver
-from hstraj._sqp import naive_start
 rng = np.random.default_rng(0)
 problem = hstraj.Problem(np.cumsum(rng.uniform(-30, 30, size=(200, 7)), axis=0), 100.0, 60.0, 70.0)
 solver = IpoptSolver(problem)
 print("started", flush=True)
 try:
-    solver.solve(naive_start(problem))
+    solver.solve(problem.naive_start())
 except KeyboardInterrupt:
     print(time.time(), flush=True)
 """

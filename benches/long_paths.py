@@ -1,5 +1,5 @@
 """Long paths without free knots: the default (one native solve in scaled variables to 1e-12,
-`hstraj._native.solve_long_path`) against the default it replaced (SLSQP up to 40
+`hstraj._strategies.solve_long_path`) against the default it replaced (SLSQP up to 40
 via-points, IPOPT beyond, from the same naive start), side by side on the random walks of
 `benches/scale.py`: total time, the gap, and the median wall time of each.
 
@@ -15,7 +15,7 @@ import platform
 import hstraj
 from free_knots import timed
 from hstraj._ipopt import solve_ipopt
-from hstraj._sqp import naive_start, solve_sqp
+from hstraj._sqp import solve_sqp
 from scale import walk_problem
 
 SIZES = "17x6,24x6,32x6,40x6,48x6,64x6,128x6,256x6,256x7"
@@ -24,7 +24,7 @@ SIZES = "17x6,24x6,32x6,40x6,48x6,64x6,128x6,256x6,256x7"
 def previous_default(problem: hstraj.Problem) -> hstraj.Result:
     """The default without free knots until session 7: SLSQP up to 40 via-points, IPOPT beyond."""
     local = solve_sqp if problem.n_points <= 40 else solve_ipopt
-    return local(problem, naive_start(problem))
+    return local(problem, problem.naive_start())
 
 
 def main() -> None:

@@ -9,7 +9,6 @@ import pytest
 import hstraj
 from conftest import random_problem, with_limits
 from hstraj import _ipopt
-from hstraj._sqp import naive_start
 
 pytest.importorskip("casadi")
 
@@ -41,7 +40,7 @@ def test_what_ipopt_sees_matches_central_differences(case):
     model = _ipopt._Model(problem)
     core = model.core
     rng = np.random.default_rng(case)
-    x = model.start(naive_start(problem))
+    x = model.start(problem.naive_start())
     x = x + rng.uniform(-1e-2, 1e-2, x.size) * np.maximum(np.abs(x), 1e-2)  # off the start's special values
     unit = 7.0
     f, g, grad_f, jac_g, hess_lag = model.oracles
@@ -81,7 +80,7 @@ def test_the_model_refuses_wrong_lengths():
         core.hessian(x, 1.0, np.zeros(core.n_constraints + 1))
     with pytest.raises(hstraj.InvalidArgumentError, match="z must have length"):
         core.start(np.ones(core.n_decision + 1))
-    bad = naive_start(problem)
+    bad = problem.naive_start()
     bad[0] = np.nan
     assert core.start(bad) is None
     with pytest.raises(hstraj.NumericalRangeError, match="not finite"):

@@ -154,7 +154,7 @@ def test_ipopt_with_position_limits_and_the_jerk_objective(paper):
         paper.waypoints, paper.max_velocity, paper.max_acceleration, paper.max_jerk, min_position=lo, max_position=hi
     )
     # IPOPT holds position limits between knots too (the core's certificates), by itself.
-    r = hstraj._ipopt.solve_ipopt(limited, hstraj._sqp.naive_start(limited))
+    r = hstraj._ipopt.solve_ipopt(limited, limited.naive_start())
     assert r.x.shape == (5,) and r.feasible and r.success, r.message
     assert_respects_limits_densely(r)
 
@@ -175,7 +175,7 @@ def test_tight_position_limits_give_a_feasible_result_whatever_the_local_solver(
     # SLSQP polish from Harmony Search's point has stopped early (SciPy 1.13). Every method
     # but the pure search returns a feasible motion.
     p = _one_degree_outside()
-    raw = hstraj._ipopt.solve_ipopt(p, hstraj._sqp.naive_start(p))
+    raw = hstraj._ipopt.solve_ipopt(p, p.naive_start())
     assert raw.feasible and raw.success, raw.message
     assert_respects_limits_densely(raw)
     default = hstraj.solve(p).total_time
@@ -190,9 +190,9 @@ def test_the_guard_replaces_a_motion_outside_the_position_limits(monkeypatch):
     # A back end that returns a motion outside a position limit (the naive start, 0.06 rad
     # outside between knots), scripted: the guard's fallbacks find a feasible one, and say so.
     p = _one_degree_outside()
-    outside = Result(p, hstraj._sqp.naive_start(p), method="ipopt", status=Status.CONVERGED, message="scripted")
+    outside = Result(p, p.naive_start(), method="ipopt", status=Status.CONVERGED, message="scripted")
     assert not outside.feasible
-    monkeypatch.setattr(hstraj._solve, "solve_ipopt", lambda problem, x0=None, **counts: outside)
+    monkeypatch.setattr(hstraj._strategies, "solve_ipopt", lambda problem, x0=None, **counts: outside)
     guarded = hstraj.solve(p, method="ipopt")
     assert guarded.feasible and guarded.method == "ipopt"
     assert "after ipopt violated a position limit" in guarded.message

@@ -11,7 +11,6 @@ from conftest import assert_respects_limits_densely, random_problem, with_limits
 from hstraj._continuation import continuation
 from hstraj._ipopt import IpoptSolver
 from hstraj._result import Result
-from hstraj._sqp import naive_start
 
 
 def native(problem, z, variables="raw"):
@@ -39,7 +38,7 @@ NOT_CONVERGING = {"raw": {2}, "scaled": set()}
 @pytest.mark.parametrize("case", range(len(CASES)))
 def test_native_and_ipopt_agree(case, variables):
     problem = CASES[case]
-    start = naive_start(problem)
+    start = problem.naive_start()
     mine, status, _ = native(problem, start, variables)
     assert mine.feasible
     assert_respects_limits_densely(mine)
@@ -76,7 +75,7 @@ def test_the_continuation_on_the_native_method_reaches_the_reference_optima(e, r
 def test_bad_starts_are_refused():
     p = hstraj.paper_problem().with_free_knots(1)
     core = p._core
-    good = naive_start(p)
+    good = p.naive_start()
     with pytest.raises(hstraj.InvalidArgumentError, match="starts must have length"):
         core.native_solve(np.array([good[:-1]]))
     bad = good.copy()
@@ -95,14 +94,14 @@ def test_bad_starts_are_refused():
 def test_the_options_must_be_positive_and_finite(option, value):
     p = hstraj.paper_problem().with_free_knots(1)
     with pytest.raises(hstraj.InvalidArgumentError, match=option):
-        p._core.native_solve(np.array([naive_start(p)]), **{option: value})
+        p._core.native_solve(np.array([p.naive_start()]), **{option: value})
 
 
 def test_a_tighter_tolerance_takes_the_end_point_closer_to_the_optimum():
     # The last barrier parameter is a tenth of the tolerance, and the end point's total time
     # lies above the optimum by about that times the active limits.
     p = random_problem(47, 3, 30)
-    z = naive_start(p)
+    z = p.naive_start()
     loose, tight = (
         hstraj.Result(
             p,
@@ -122,7 +121,7 @@ def test_an_iteration_cap_stops_a_solve_where_the_full_one_would_go_on():
     # full solve's, with a motion no slower than its start (the cap is how one measures where
     # a solve stands after k iterations: BENCHMARKS.md, "Racing the portfolio's starts").
     p = hstraj.paper_problem().with_free_knots(1)
-    z = naive_start(p)
+    z = p.naive_start()
     (_, status, full), (x, capped, iterations) = (
         p._core.native_solve(np.array([z]), max_iterations=cap)[0] for cap in (None, 5)
     )
@@ -135,7 +134,7 @@ def test_an_iteration_cap_stops_a_solve_where_the_full_one_would_go_on():
 
 def test_the_variable_sets_are_checked():
     p = hstraj.paper_problem().with_free_knots(1)
-    starts = np.array([naive_start(p)] * 2)
+    starts = np.array([p.naive_start()] * 2)
     with pytest.raises(hstraj.InvalidArgumentError, match="variables must be one of 'raw', 'scaled', got 'unit'"):
         p._core.native_solve(starts, variables=["raw", "unit"])
     with pytest.raises(hstraj.InvalidArgumentError, match="variables must have length 2"):
@@ -185,7 +184,7 @@ def test_a_start_given_twice_is_solved_once_and_shares_its_end_point():
     from hstraj._native import native_runs
 
     problem = hstraj.paper_problem().with_free_knots(1)
-    a, b = naive_start(problem), continuation_start_of(problem)
+    a, b = problem.naive_start(), continuation_start_of(problem)
     runs = native_runs(problem, [a, b, a.copy(), b])
     alone = native_runs(problem, [a, b])
     for (copy, _), (first, _) in zip(runs[2:], runs[:2]):

@@ -12,7 +12,6 @@ import hstraj
 from conftest import assert_respects_limits_densely
 from hstraj._ipopt import solve_ipopt
 from hstraj._result import Result, Status, best_of
-from hstraj._sqp import naive_start
 
 DATA = Path(__file__).parent / "data"
 
@@ -81,7 +80,7 @@ def test_ipopt_never_reports_converged_outside_a_limit():
     # IPOPT's "Solve_Succeeded" with position limits held at the knots only, 0.1 rad outside
     # between them.
     p = panda()
-    r = solve_ipopt(p, naive_start(p))
+    r = solve_ipopt(p, p.naive_start())
     assert not r.feasible
     assert r.status == Status.INFEASIBLE and not r.success
     assert "violates a limit" in r.message and "Solve_Succeeded" in r.message
@@ -95,7 +94,7 @@ def test_a_feasible_converged_point_keeps_its_status():
 
 def test_infeasible_candidates_rank_by_their_violation():
     p = panda()
-    outside = solve_ipopt(p, naive_start(p))  # outside a position limit between knots
+    outside = solve_ipopt(p, p.naive_start())  # outside a position limit between knots
     assert 0 < outside.maxcv < 0.2
     # The same shape 10% faster: shorter, and further outside (its jerk 37% over the limit).
     faster = Result(p, outside.x * 0.9, method="ipopt", status="stopped")

@@ -143,13 +143,12 @@ IPOPT_SOLVE = textwrap.dedent(
     """
     import numpy as np, hstraj
     rng = np.random.default_rng(0)
-    problem = hstraj.Problem(np.cumsum(rng.uniform(-30, 30, size=(200, 7)), axis=0), 100.0, 60.0, 70.0)
+    problem = hstraj.Problem(np.cumsum(rng.uniform(-30, 30, size=(600, 7)), axis=0), 100.0, 60.0, 70.0)
     from hstraj._ipopt import IpoptSolver
-    from hstraj._sqp import naive_start
     solver = IpoptSolver(problem)  # built before the signal: the test is of the solve
     print("started", flush=True)
     try:
-        solver.solve(naive_start(problem))
+        solver.solve(problem.naive_start())
         print("finished", flush=True)
     except KeyboardInterrupt as err:
         # The point IPOPT reached, not its start: it made iterations (their first iterates
@@ -165,7 +164,7 @@ def test_ctrl_c_stops_an_ipopt_solve_with_its_point():
         [sys.executable, "-c", IPOPT_SOLVE], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     assert child.stdout.readline().strip() == "started"
-    time.sleep(0.5)  # about 8 IPOPT iterations here; the whole solve takes about 1.5 s
+    time.sleep(0.5)  # about 8 IPOPT iterations here; the whole solve takes about 2 s
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=60)
     if out.strip() == "finished":

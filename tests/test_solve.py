@@ -90,10 +90,10 @@ def test_the_default_for_longer_paths(joints, points):
 def test_the_long_path_default_falls_back_where_the_native_method_does_not_converge(monkeypatch):
     # A native solve that ends at its iteration cap is followed by IPOPT (or, without
     # casadi, the native method in both variable sets), and the better end point is kept.
-    from hstraj import _native
+    from hstraj import _native, _strategies
 
     problem = random_problem(61, 2, 24)
-    real = _native._distinct_runs
+    real = _native.distinct_runs
 
     def capped(level, starts, variables=_native.NATIVE_VARIABLES, **options):
         return [(result, False) for result, _ in real(level, starts, variables, **options)]
@@ -106,7 +106,7 @@ def test_the_long_path_default_falls_back_where_the_native_method_does_not_conve
         fallbacks.append(real_ipopt(problem, z, **counts))
         return fallbacks[-1]
 
-    monkeypatch.setattr(_native, "_distinct_runs", capped)
+    monkeypatch.setattr(_strategies, "distinct_runs", capped)
     monkeypatch.setattr(_ipopt, "solve_ipopt", counted)
     r = hstraj.solve(problem)
     assert len(fallbacks) == 1 and r.success

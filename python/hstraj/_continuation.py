@@ -20,9 +20,11 @@ from typing import Callable, Dict, List, Sequence, Tuple
 
 import numpy as np
 
+from . import _ipopt
 from ._native import native_runs
 from ._problem import Problem
 from ._result import Result, Status, best_of
+from ._sqp import solve_sqp
 
 
 def _allowed_span(kinds: Sequence[str], via_interval: int) -> Tuple[int, int]:
@@ -111,8 +113,6 @@ def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List
     motion was. So a level is never worse than the one before. (SciPy 1.13's SLSQP stopped
     on "Singular matrix E in LSQ subproblem" from the first start of the paper's problem
     with position limits, at an infeasible point; SciPy 1.16's did not.)"""
-    from ._sqp import solve_sqp
-
     results: List[Result] = []
     for z in insertions:
         results.append(solve_sqp(level, z))
@@ -176,8 +176,6 @@ def _solve_level(
     from; and the native method from the `extra` starts, whose results count where they
     converged (no IPOPT follows them). All native solves go to the core at once, so that
     its threads share them out (two calls left a core idle at the end of each)."""
-    from . import _ipopt
-
     if local == "ipopt":
         solver = _ipopt.IpoptSolver(level)
         return [solver.solve(z) for z in starts]
@@ -207,14 +205,12 @@ def continuation(problem: Problem, base: Result, method: str, local: str = "nati
     """The free-knot `problem` solved level by level from `base`, a result of the same
     via-points and limits without free knots, with the `local` solvers at every level (see
     `LOCAL_SOLVERS`); the last level's best as a `Result` of `problem` under `method`'s name."""
-    from ._sqp import naive_start
-
     began = time.perf_counter()
     best, nit, nfev, record = base, base.nit, base.nfev, [base.total_time]
     try:
         for counts in levels(problem.free_knots):
             level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
-            starts = [naive_start(level)] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
+            starts = [level.naive_start()] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
             if level is problem and max(counts) <= RANDOM_UP_TO:
                 starts += random_starts(level, RANDOM_STARTS)
             extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if local == "native" and level is problem else ()

@@ -19,14 +19,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Dict, Tuple
 
-from ._errors import HstrajError, invalid, one_line, shown
+from ._errors import HstrajError, one_line, shown
 from ._files import parse_json, parse_toml, read_text
-from ._problem import PROBLEM_KEYWORDS, Problem
+from ._problem import PROBLEM_KEYS, REQUIRED_KEYS, Problem
 from ._solve import HS_SETTINGS
 
-PROBLEM_KEYS = {"waypoints", "joint_names", *PROBLEM_KEYWORDS}
 ROBOT_KEYS = {"urdf", "joint_limits"}
-REQUIRED_KEYS = ("waypoints", "max_velocity", "max_acceleration", "max_jerk")
 SOLVER_KEYS = {"method", "time_limit", *HS_SETTINGS}
 
 
@@ -103,28 +101,3 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
             f"{path}: {err}", quantity=err.quantity, index=err.index, joint=err.joint, value=err.value
         ) from None
     return problem, solver, units
-
-
-def problem_to_dict(problem: Problem) -> Dict[str, Any]:
-    return {
-        k: (None if v is None else (v.tolist() if hasattr(v, "tolist") else v)) for k, v in problem._arguments().items()
-    }
-
-
-def problem_from_dict(data: Dict[str, Any]) -> Problem:
-    """The problem of `problem_to_dict`'s mapping; a key `Problem` does not take, or a
-    missing one, raises `InvalidArgumentError` naming it."""
-    unknown = sorted(set(data) - PROBLEM_KEYS)
-    if unknown:
-        raise invalid(f"unknown key {shown(unknown[0])} (known: {', '.join(sorted(PROBLEM_KEYS))})", unknown[0])
-    missing = [key for key in REQUIRED_KEYS if key not in data]
-    if missing:
-        raise invalid(f"missing key {missing[0]!r}", missing[0])
-    arguments = dict(data)
-    return Problem(
-        arguments.pop("waypoints"),
-        arguments.pop("max_velocity"),
-        arguments.pop("max_acceleration"),
-        arguments.pop("max_jerk"),
-        **arguments,
-    )

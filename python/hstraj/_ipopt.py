@@ -360,6 +360,4 @@ class IpoptSolver:
 def solve_ipopt(problem: Problem, x0, **counts) -> Result:
     """IPOPT from `x0`: the intervals, or the intervals then the free positions (see
     `IpoptSolver.solve`)."""
-    from ._sqp import _start
-
-    return IpoptSolver(problem).solve(_start(problem, x0), **counts)
+    return IpoptSolver(problem).solve(problem.decision_vector(x0), **counts)

@@ -35,14 +35,14 @@ def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Resu
     first: Dict[bytes, int] = {}
     index = [first.setdefault(np.asarray(z, dtype=float).tobytes(), k) for k, z in enumerate(starts)]
     distinct = sorted(set(index))
-    solved = dict(zip(distinct, _distinct_runs(level, [starts[k] for k in distinct])))
+    solved = dict(zip(distinct, distinct_runs(level, [starts[k] for k in distinct])))
     return [
         solved[k] if k == i else (dataclasses.replace(solved[k][0], nit=0, nfev=0), solved[k][1])
         for i, k in enumerate(index)
     ]
 
 
-def _distinct_runs(
+def distinct_runs(
     level: Problem,
     starts: Sequence[np.ndarray],
     variables: Sequence[str] = NATIVE_VARIABLES,
@@ -89,10 +89,8 @@ def solve_native(problem: Problem, x0, **counts) -> Result:
     """The native method from `x0` (the intervals, or the intervals then the free positions),
     the better end point of its two variable sets; `counts` as `solve_ipopt` takes them
     (`nit` and `nfev` added to its own, `seed` kept)."""
-    from ._sqp import _start
-
     began = time.perf_counter()
-    result, _ = native_runs(problem, [_start(problem, x0)])[0]
+    result, _ = native_runs(problem, [problem.decision_vector(x0)])[0]
     return dataclasses.replace(
         result,
         nit=result.nit + counts.get("nit", 0),
@@ -100,38 +98,3 @@ def solve_native(problem: Problem, x0, **counts) -> Result:
         seed=counts.get("seed"),
         wall_time=time.perf_counter() - began,
     )
-
-
-def ipopt_or_native():
-    """IPOPT (`solve_ipopt`), or where casadi cannot be imported `solve_native`, which needs
-    nothing but the core."""
-    from . import _ipopt
-
-    return _ipopt.solve_ipopt if _ipopt.available() else solve_native
-
-
-#: The default's local solve without free knots beyond `_solve.AUTO_HS_UP_TO` via-points:
-#: the native method in scaled variables (raw ones, from the naive start, reach the
-#: iteration cap at 256 via-points), with these options of the core. With its tolerance of
-#: 1e-10 the end point's total time is above the optimum by about 6e-12 per via-point (the
-#: last barrier parameter times the number of active limits: 1.6e-9 at 256 x 6), with 1e-12
-#: below IPOPT's by 1e-11 to 1.4e-10 for two more iterations. IPOPT's `theta_max_fact` of
-#: 1e4 instead of the core's 10 lets the first steps from the feasible naive start go
-#: further: 31 iterations at 256 x 7 instead of 106, the same end points (BENCHMARKS.md,
-#: "Long paths on the native method").
-LONG_PATH_OPTIONS = {"tolerance": 1e-12, "theta_max_factor": 1e4}
-
-
-def solve_long_path(problem: Problem, x0) -> Result:
-    """The native method from `x0` in scaled variables with `LONG_PATH_OPTIONS`; where it
-    does not converge, also IPOPT (where casadi can be imported) or the native method in
-    both variable sets, and the better end point."""
-    from ._sqp import _start
-
-    began = time.perf_counter()
-    z = _start(problem, x0)
-    ((result, converged),) = _distinct_runs(problem, [z], ("scaled",), **LONG_PATH_OPTIONS)
-    if not converged:
-        fallback = ipopt_or_native()(problem, z)
-        result = best_of((result, dataclasses.replace(fallback, nit=fallback.nit + result.nit)))
-    return dataclasses.replace(result, wall_time=time.perf_counter() - began)

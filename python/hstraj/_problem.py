@@ -3,17 +3,14 @@ evaluation of interval times."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Optional
+from typing import Any, Dict, Optional
 
 import numpy as np
 
-from . import _core
-from ._core import Evaluation, Score
-from ._errors import shown, wrong_type
+from ._core import CoreProblem, Evaluation, Score
+from ._errors import invalid, shown, wrong_type
+from ._trajectory import Trajectory
 from ._validate import as_float, as_float_array, as_int, as_joint_names, as_joint_vector
-
-if TYPE_CHECKING:
-    from ._trajectory import Trajectory
 
 __all__ = ["Evaluation", "Problem", "Score"]
 
@@ -77,7 +74,7 @@ class Problem:
         def optional(name, value):
             return None if value is None else as_joint_vector(name, value, n)
 
-        self._core = _core.CoreProblem(
+        self._core = CoreProblem(
             points,
             as_joint_vector("max_velocity", max_velocity, n),
             as_joint_vector("max_acceleration", max_acceleration, n),
@@ -249,11 +246,32 @@ class Problem:
         """``k_T N sum(h) + k_J sum_j integral(jerk_j^2)`` at these intervals (not rescaled)."""
         return self._core.objective(self.variables(intervals, free_positions))
 
-    def trajectory(self, intervals, free_positions=None) -> "Trajectory":
+    def trajectory(self, intervals, free_positions=None) -> Trajectory:
         """The spline motion with these interval times (and free positions)."""
-        from ._trajectory import Trajectory
-
         return Trajectory(self, self._intervals(intervals), free_positions)
+
+    def naive_start(self) -> np.ndarray:
+        """Equal intervals scaled to the smallest feasible duration, with the default free
+        positions: the decision vector every local method starts from by default."""
+        return self.variables(self.scale_to_limits(np.ones(self.n_intervals)))
+
+    def decision_vector(self, x0, name: str = "x0") -> np.ndarray:
+        """`x0` as a full decision vector, checked: the intervals alone (free knots at their
+        default positions) or the intervals then the free positions; `name` is what errors
+        call it."""
+        start = as_float_array(name, x0, 1)
+        lengths = sorted({self.n_intervals, self.n_variables})
+        if start.shape[0] not in lengths:
+            expected = " or ".join(map(str, lengths))
+            what = "the intervals, or the intervals then the free positions" if self.n_free else "one per interval"
+            raise invalid(
+                f"{name} must have length {expected} ({what}), got {start.shape[0]}", name, value=start.shape[0]
+            )
+        if start.shape[0] == self.n_intervals and self.n_free:
+            start = self.variables(start)
+        self._core.check_intervals(start[: self.n_intervals], name)
+        self._core.check_variables(start)
+        return start
 
     def scale_to_limits(self, shape, free_positions=None) -> np.ndarray:
         """The intervals ``s * shape`` with the best scale s, in closed form.
@@ -284,6 +302,33 @@ class Problem:
             jerk_weight=self.jerk_weight,
             free_knots=list(self.free_knots),
             joint_names=self._joint_names,
+        )
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The problem as plain data (lists, numbers, None), for JSON and problem files:
+        `Problem.from_dict` builds it back."""
+        return {
+            k: (None if v is None else (v.tolist() if hasattr(v, "tolist") else v))
+            for k, v in self._arguments().items()
+        }
+
+    @classmethod
+    def from_dict(cls, data: Dict[str, Any]) -> "Problem":
+        """The problem of `to_dict`'s mapping; a key `Problem` does not take, or a missing
+        one, raises `InvalidArgumentError` naming it."""
+        unknown = sorted(set(data) - PROBLEM_KEYS)
+        if unknown:
+            raise invalid(f"unknown key {shown(unknown[0])} (known: {', '.join(sorted(PROBLEM_KEYS))})", unknown[0])
+        missing = [key for key in REQUIRED_KEYS if key not in data]
+        if missing:
+            raise invalid(f"missing key {missing[0]!r}", missing[0])
+        arguments = dict(data)
+        return cls(
+            arguments.pop("waypoints"),
+            arguments.pop("max_velocity"),
+            arguments.pop("max_acceleration"),
+            arguments.pop("max_jerk"),
+            **arguments,
         )
 
     def with_free_knots(self, free_knots) -> "Problem":
@@ -327,6 +372,11 @@ PROBLEM_KEYWORDS = {
     "jerk_weight",
     "free_knots",
 }
+
+
+#: Every key of `to_dict`, and those `from_dict` needs.
+PROBLEM_KEYS = {"waypoints", "joint_names", *PROBLEM_KEYWORDS}
+REQUIRED_KEYS = ("waypoints", "max_velocity", "max_acceleration", "max_jerk")
 
 
 def _rebuild_problem(arguments: dict) -> Problem:

@@ -15,7 +15,22 @@ import numpy as np
 
 from ._core import FEASIBILITY_TOLERANCE, Evaluation
 from ._errors import HstrajError, invalid, wrong_type
+from ._files import parse_json, read_text
 from ._problem import Problem
+from ._schema import (
+    Reader,
+    count,
+    counts_list,
+    integer_in,
+    mapping,
+    number,
+    numbers_list,
+    objects_list,
+    one_of,
+    optional_count,
+    rows_of_numbers,
+)
+from ._schema import text as a_text
 from ._trajectory import Trajectory
 
 __all__ = ["Result", "Status"]
@@ -223,13 +238,11 @@ class Result:
             "runs": [r._json_state(with_problem=False) for r in self.runs],
         }
         if with_problem:
-            from ._io import problem_to_dict
-
             e = self.evaluation
             state = {
                 "format": self.FORMAT,
                 "version": self.VERSION,
-                "problem": problem_to_dict(self.problem),
+                "problem": self.problem.to_dict(),
                 "summary": {
                     "total_time": self.total_time,
                     "feasible": self.feasible,
@@ -258,8 +271,6 @@ class Result:
         text, `from_json_text`. Every key is checked: a file that is not such a result
         raises `InvalidArgumentError` naming the key (`quantity` is it, e.g. ``"runs[0].nit"``);
         one that cannot be opened raises its `OSError`."""
-        from ._files import read_text
-
         if isinstance(path, str) and path.lstrip()[:1] in ("{", "["):
             raise invalid("from_json takes a path; for JSON text use Result.from_json_text", "path")
         return cls._from_parsed(read_text(path, "path"), str(path))
@@ -273,10 +284,6 @@ class Result:
 
     @classmethod
     def _from_parsed(cls, text: str, source: str) -> "Result":
-        from ._files import parse_json
-        from ._io import problem_from_dict
-        from ._schema import Reader, integer_in, mapping
-
         data = parse_json(text, source, "text" if source == "JSON text" else "path")
         if not isinstance(data, dict) or data.get("format") != cls.FORMAT:
             raise invalid(f"{source}: not an hstraj result (expected format {cls.FORMAT!r})", "format")
@@ -284,26 +291,13 @@ class Result:
         version = reader.get("version", integer_in((1, 2)))
         arguments = reader.get("problem", mapping)
         try:
-            problem = problem_from_dict(arguments)
+            problem = Problem.from_dict(arguments)
         except HstrajError as err:
             raise invalid(f"{source}: key 'problem': {err}", f"problem.{err.quantity}", value=err.value) from None
         return cls._from_reader(problem, reader, version)
 
     @classmethod
     def _from_reader(cls, problem: Problem, reader, version: int, depth: int = 0) -> "Result":
-        from ._schema import (
-            count,
-            counts_list,
-            mapping,
-            number,
-            numbers_list,
-            objects_list,
-            one_of,
-            optional_count,
-            rows_of_numbers,
-            text,
-        )
-
         intervals = reader.get("intervals", numbers_list)
         free = reader.get("free_positions", rows_of_numbers, [])
         if len(intervals) != problem.n_intervals:
@@ -323,7 +317,7 @@ class Result:
             method=reader.get("method", one_of(RESULT_METHODS)),
             # Version 1 had neither status nor message nor nfev; its runs had completed.
             status=reader.get("status", one_of(tuple(s.value for s in Status)), Status.COMPLETED),
-            message=reader.get("message", text, ""),
+            message=reader.get("message", a_text, ""),
             nit=reader.get("nit", count) if "nit" in reader.data else reader.get("iterations", count, 0),
             nfev=reader.get("nfev", count, 0),
             history=history,

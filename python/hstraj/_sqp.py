@@ -11,36 +11,12 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ._core import FEASIBILITY_TOLERANCE
-from ._errors import invalid
 from ._problem import Problem
 from ._result import Result, Status
-from ._validate import as_float_array
 
 #: SLSQP settings: the iteration limit of one pass, its tolerance, and the passes after the
 #: first (each restarts from the best point so far).
 MAXITER, FTOL, RESTARTS = 500, 1e-14, 4
-
-
-def naive_start(problem: Problem) -> np.ndarray:
-    """Equal intervals scaled to the smallest feasible duration, with the default free
-    positions: a decision vector."""
-    return problem.variables(problem.scale_to_limits(np.ones(problem.n_intervals)))
-
-
-def _start(problem: Problem, x0) -> np.ndarray:
-    """`x0` as a full decision vector: the intervals alone (free knots at their default
-    positions) or the intervals and the free positions."""
-    start = as_float_array("x0", x0, 1)
-    lengths = sorted({problem.n_intervals, problem.n_variables})
-    if start.shape[0] not in lengths:
-        expected = " or ".join(map(str, lengths))
-        what = "the intervals, or the intervals then the free positions" if problem.n_free else "one per interval"
-        raise invalid(f"x0 must have length {expected} ({what}), got {start.shape[0]}", "x0", value=start.shape[0])
-    if start.shape[0] == problem.n_intervals and problem.n_free:
-        start = problem.variables(start)
-    problem._core.check_intervals(start[: problem.n_intervals], "x0")
-    problem._core.check_variables(start)
-    return start
 
 
 #: The polish of a point another solver found: one pass, a few iterations (on free-knot
@@ -57,11 +33,11 @@ def solve_sqp(
     seed: Optional[int] = None,
     polish: bool = False,
 ) -> Result:
-    """SLSQP from `x0` (default `naive_start`) over every interval time and free position.
+    """SLSQP from `x0` (default `Problem.naive_start`) over every interval time and free position.
     `nit` and `nfev` are added to the counts of the result (the hybrid passes Harmony
     Search's); `polish` runs one short pass only."""
     core = problem._core
-    start = naive_start(problem) if x0 is None else _start(problem, x0)
+    start = problem.naive_start() if x0 is None else problem.decision_vector(x0)
     n = problem.n_intervals
     # SLSQP works on scaled variables (intervals over their mean, positions over the largest
     # via-point range) with the objective divided by its value at the start, so that

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Optional, Sequence
 import numpy as np
 
 if TYPE_CHECKING:
-    from ._solve import Result
+    from ._result import Result
     from ._trajectory import Trajectory
 
 

@@ -1,0 +1,271 @@
+"""The strategies of `solve`: compositions of the back ends (`_hs`, `_sqp`, `_ipopt`,
+`_native`) and of the free-knot continuation (`_continuation`): the default's portfolio for
+small problems, the long-path solve, Harmony Search then a local polish, a local method with
+its default start, Harmony Search over free positions, and the position-limit guard every
+result passes through."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+from . import _ipopt
+from ._continuation import continuation, insert_knots, interrupted_as, longest
+from ._core import HarmonyConfig
+from ._hs import harmony_search
+from ._ipopt import solve_ipopt
+from ._native import distinct_runs, solve_native
+from ._problem import Problem
+from ._result import Result, Status, best_of
+from ._sqp import solve_sqp
+
+#: Up to `SLSQP_UP_TO` via-points a Harmony Search is polished by SLSQP, beyond by IPOPT
+#: (SLSQP's QP grows with the cube of the problem); the default's search without free knots
+#: takes `AUTO_HS_ITERATIONS`.
+SLSQP_UP_TO, AUTO_HS_ITERATIONS = 40, 10_000
+
+
+def ipopt_or_native():
+    """IPOPT (`solve_ipopt`), or where casadi cannot be imported `solve_native`, which needs
+    nothing but the core."""
+    return _ipopt.solve_ipopt if _ipopt.available() else solve_native
+
+
+#: The default's local solve without free knots beyond `_solve.AUTO_HS_UP_TO` via-points:
+#: the native method in scaled variables (raw ones, from the naive start, reach the
+#: iteration cap at 256 via-points), with these options of the core. With its tolerance of
+#: 1e-10 the end point's total time is above the optimum by about 6e-12 per via-point (the
+#: last barrier parameter times the number of active limits: 1.6e-9 at 256 x 6), with 1e-12
+#: below IPOPT's by 1e-11 to 1.4e-10 for two more iterations. IPOPT's `theta_max_fact` of
+#: 1e4 instead of the core's 10 lets the first steps from the feasible naive start go
+#: further: 31 iterations at 256 x 7 instead of 106, the same end points (BENCHMARKS.md,
+#: "Long paths on the native method").
+LONG_PATH_OPTIONS = {"tolerance": 1e-12, "theta_max_factor": 1e4}
+
+
+def solve_long_path(problem: Problem, x0) -> Result:
+    """The native method from `x0` in scaled variables with `LONG_PATH_OPTIONS`; where it
+    does not converge, also IPOPT (where casadi can be imported) or the native method in
+    both variable sets, and the better end point."""
+    began = time.perf_counter()
+    z = problem.decision_vector(x0)
+    ((result, converged),) = distinct_runs(problem, [z], ("scaled",), **LONG_PATH_OPTIONS)
+    if not converged:
+        fallback = ipopt_or_native()(problem, z)
+        result = best_of((result, dataclasses.replace(fallback, nit=fallback.nit + result.nit)))
+    return dataclasses.replace(result, wall_time=time.perf_counter() - began)
+
+
+def with_free_knots(err: KeyboardInterrupt, problem: Problem, method: str) -> KeyboardInterrupt:
+    """A Ctrl-C during a search of the spline without free knots, as one of `problem`: its
+    point with the free knots inserted on it (`err` itself when it carries no point)."""
+    reached = getattr(err, "result", None)
+    if reached is None:
+        return err
+    return interrupted_as(problem, reached, method, reached.nit, reached.nfev, reached.wall_time, reached.settings)
+
+
+#: With free knots, Harmony Search first searches the spline without them for this share of
+#: its iterations (and of its time limit).
+FREE_KNOT_PRE_SEARCH = 0.1
+
+
+def search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Result:
+    """Harmony Search with free knots, its memory filled with a motion of the paper's spline.
+
+    From a random memory the search over shapes and free positions ended far above the
+    spline without free knots (20.66 s against 8.53 s on the paper's problem with 4 free
+    knots per interval): most random positions make slow motions. So a search of the spline
+    without free knots comes first (`FREE_KNOT_PRE_SEARCH` of the iterations); its motion,
+    with the free knots inserted on it (the same motion, see `_continuation.insert_knots`),
+    fills the memory, and the pitch adjustments move the knots from there (e = 1, 2, 4 on
+    the paper's problem: 8.126, 8.310, 8.526 s; BENCHMARKS.md). The result is never slower
+    than the pre-search's motion."""
+    began = time.perf_counter()
+    base_problem = problem.with_free_knots(0)
+    iterations = max(1, int(settings.iterations * FREE_KNOT_PRE_SEARCH))
+    try:
+        base = harmony_search(
+            base_problem,
+            settings.replace(iterations=iterations),
+            time_limit=None if time_limit is None else time_limit * FREE_KNOT_PRE_SEARCH,
+        )
+    except KeyboardInterrupt as err:
+        raise with_free_knots(err, problem, "hs") from None
+    start = insert_knots(base, problem, longest)
+    remaining = None if time_limit is None else max(time_limit - (time.perf_counter() - began), 1e-3)
+    result = harmony_search(
+        problem, settings, time_limit=remaining, progress=progress, starts=start[None, :], fill_memory=True
+    )
+    # The search's variables are interval ratios within `bounds`: a start whose intervals
+    # differ by more (at 1000 free knots per interval the extra knots' intervals are 390
+    # times the others) is clamped into them, a much slower motion (466.9 s from a 9.618 s
+    # start on the paper's problem). The start itself is the fallback, so that the result
+    # is never slower than the pre-search's motion.
+    inserted = Result(
+        problem,
+        start,
+        method="hs",
+        status=result.status,
+        message=f"{result.message}; no motion it found was faster than its start (the pre-search's, "
+        "with the free knots inserted on it), which is returned",
+        history=result.history,
+        history_iterations=result.history_iterations,
+        seed=result.seed,
+        settings=result.settings,
+    )
+    return dataclasses.replace(
+        best_of((result, inserted)),
+        nit=base.nit + result.nit,
+        nfev=base.nfev + result.nfev,
+        wall_time=time.perf_counter() - began,
+        settings={
+            **result.settings,
+            "start": f"Harmony Search of the spline without free knots, {base.nit} iterations",
+        },
+    )
+
+
+def within_position_limits(problem: Problem, result: Result) -> Result:
+    """`result`, or, where it violates a position limit, the best (by `rank_key`: the least
+    violating first) of it and of fallbacks tried in turn until one is feasible: SLSQP from
+    it, SLSQP from the naive start, and Harmony Search (which ranks by violation first) then
+    SLSQP. SLSQP can stall outside position limits
+    ("Singular matrix E in LSQ subproblem" or "Inequality constraints incompatible", seen on
+    a 7-joint Franka Panda problem where Harmony Search then SLSQP finds a feasible 9.374 s
+    motion). With free knots the search is of the spline without them, its motion with the
+    free knots inserted on it (the same motion). Limits of velocity, acceleration and jerk
+    need no guard: the exact time scaling makes every result feasible for them.
+
+    A feasible result where SLSQP stopped short ("Singular matrix E" again) gets the same
+    fallbacks, until one converges: on the Panda problem SLSQP from the search's point
+    stalled at a feasible 7162 s motion with one BLAS thread (and at an infeasible 15.09 s
+    with two), where the fallbacks reach 9.374 s."""
+    if problem.min_position is None or (result.feasible and result.status != Status.STOPPED):
+        return result
+    stopped_short = result.feasible
+
+    def searched() -> Result:
+        base = problem.with_free_knots(0)
+        found = search_and_polish(base, HarmonyConfig(), None, False)
+        if not problem.n_free:
+            return found
+        inserted = insert_knots(found, problem, longest)
+        return Result(
+            problem,
+            inserted,
+            method="hybrid",
+            status=found.status,
+            message=found.message,
+            nit=found.nit,
+            nfev=found.nfev,
+            wall_time=found.wall_time,
+        )
+
+    fallbacks = (
+        ("SLSQP from the result", lambda: solve_sqp(problem, result.x)),
+        ("SLSQP from the naive start", lambda: solve_sqp(problem)),
+        ("Harmony Search then SLSQP", searched),
+    )
+    candidates, names = [result], []
+    for name, fallback in fallbacks:
+        candidates.append(fallback())
+        names.append(name)
+        if candidates[-1].feasible and (candidates[-1].success or not stopped_short):
+            break
+    best = best_of(candidates)
+    if best is result:
+        return result
+    chosen = names[candidates.index(best) - 1]
+    why = "stopped short" if stopped_short else "violated a position limit"
+    return Result(
+        problem,
+        best.x,
+        method=result.method,
+        status=best.status,
+        message=f"{best.message} ({chosen}, after {result.method} {why})",
+        nit=sum(r.nit for r in candidates),
+        nfev=sum(r.nfev for r in candidates),
+        history=result.history,
+        history_iterations=result.history_iterations,
+        seed=result.seed,
+        wall_time=sum(r.wall_time for r in candidates),
+        runs=result.runs,
+        settings={**result.settings, "position_limit_fallback": chosen},
+    )
+
+
+def search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Result:
+    """Harmony Search, then SLSQP (IPOPT beyond `SLSQP_UP_TO` via-points) from its best: the
+    better point, with the local solver's verdict and both solvers' counts."""
+    result = harmony_search(problem, settings, time_limit=time_limit, progress=progress)
+    polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else ipopt_or_native()
+    polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
+    keep = best_of((polished, result))
+    return Result(
+        problem,
+        keep.x,
+        method="hybrid",
+        # The local solver's verdict: whether the polish converged, whichever point is kept.
+        status=polished.status,
+        message=polished.message,
+        nit=polished.nit,
+        nfev=polished.nfev,
+        history=result.history,
+        history_iterations=result.history_iterations,
+        seed=result.seed,
+        wall_time=result.wall_time + polished.wall_time,
+        runs=result.runs,
+        settings={**result.settings, "sqp_iterations": polished.nit - result.nit},
+    )
+
+
+def auto_small(problem: Problem) -> Result:
+    """The better of SLSQP from the naive start and a short Harmony Search polished by
+    SLSQP (the search guards against the naive start's basin being a local optimum)."""
+    began = time.perf_counter()
+    direct = solve_sqp(problem)
+    searched = harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS))
+    polished = solve_sqp(problem, searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
+    best = best_of((direct, polished))
+    return Result(
+        problem,
+        best.x,
+        method="auto",
+        status=best.status,
+        message=best.message,
+        nit=direct.nit + polished.nit,
+        nfev=direct.nfev + polished.nfev,
+        history=searched.history,
+        history_iterations=searched.history_iterations,
+        seed=searched.seed,
+        wall_time=time.perf_counter() - began,
+        settings={"strategy": "best of SLSQP (naive start) and Harmony Search then SLSQP", **searched.settings},
+    )
+
+
+def local(problem: Problem, method: str, x0) -> Result:
+    """SLSQP or IPOPT from `x0`, or from the default start."""
+    local = solve_sqp if method == "sqp" else solve_ipopt
+    if x0 is not None:
+        return local(problem, x0)
+    if not problem.n_free:
+        return local(problem, problem.naive_start())
+    base = problem.with_free_knots(0)
+    # IPOPT's own continuation for method="ipopt"; the default's (native) for SLSQP's start.
+    start = continuation(problem, local(base, base.naive_start()), method, "ipopt" if method == "ipopt" else "native")
+    if method == "ipopt":
+        return start
+    polished = solve_sqp(problem, start.x, nit=start.nit, nfev=start.nfev, polish=True)
+    keep = best_of((polished, start))
+    return Result(
+        problem,
+        keep.x,
+        method=method,
+        status=polished.status,
+        message=polished.message,
+        nit=polished.nit,
+        nfev=polished.nfev,
+        wall_time=start.wall_time + polished.wall_time,
+        settings={**start.settings, "polish": "SLSQP"},
+    )
