@@ -16,7 +16,7 @@ from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Unio
 from ._errors import invalid, shown, wrong_type
 from ._problem import Problem
 from ._result import Result
-from ._solve import check_method, solve
+from ._solve import METHODS, check_method, solve
 from ._validate import as_flag
 
 Outcome = Union[Result, Exception]
@@ -79,11 +79,12 @@ def _workers(executor: Optional[Executor]) -> int:
 
 
 def _local_pool(method: Optional[str], workers: int) -> Executor:
-    """Threads for Harmony Search alone, whose Rust core releases the GIL (1,000 paper-size
-    problems: 2.6 s on threads, 4.1 s on processes, 5.1 s in a loop); processes for every
+    """Threads for the methods whose solves run without the GIL (`Method.gil_free`: Harmony
+    Search alone, whose Rust core releases it; 1,000 paper-size problems: 2.6 s on threads,
+    4.1 s on processes, 5.1 s in a loop); processes for every
     method with a local solver, which holds the GIL in SciPy or casadi (5.1 s on processes,
     10.5 s on threads, 7.9 s in a loop). BENCHMARKS.md, "Many problems"."""
-    if method == "hs":
+    if METHODS[method or "auto"].gil_free:
         return ThreadPoolExecutor(max_workers=workers)
     # Each worker's solves use one BLAS thread, as every solve does (`_blas`): a thread per
     # core in every worker fought over the cores (200 paper-size problems: 9.1 s instead of
@@ -210,7 +211,7 @@ def _solve_all(
     take less than the pool's start-up, they are solved here too."""
     workers = _workers(executor)
     first = 0
-    if executor is None and options.get("method") != "hs" and workers > 1:
+    if executor is None and not METHODS[options.get("method") or "auto"].gil_free and workers > 1:
         began = time.perf_counter()
         done.record(0, _solve_batch(problems[:1], options), raise_errors)
         first = 1

@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension (rust/python/). Private: use the `hstraj` API."""
 
-from typing import Any, Callable, Optional, Sequence, Tuple, final
+from typing import Any, Callable, ClassVar, Optional, Sequence, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
@@ -38,6 +38,8 @@ PAPER_HS_200K: float
 @final
 class HarmonyConfig:
     """Harmony Search settings, validated at construction (frozen)."""
+
+    FIELDS: ClassVar[Tuple[str, ...]]
 
     def __new__(
         cls,

@@ -22,10 +22,12 @@ from typing import Any, Dict, Tuple
 from ._errors import HstrajError, one_line, shown
 from ._files import parse_json, parse_toml, read_text
 from ._problem import PROBLEM_KEYS, REQUIRED_KEYS, Problem
-from ._solve import HS_SETTINGS
+from ._solve import SEARCH_KEYWORDS
 
 ROBOT_KEYS = {"urdf", "joint_limits"}
-SOLVER_KEYS = {"method", "time_limit", *HS_SETTINGS}
+#: A problem file's solver keys: the method and a search's settings and time limit (a file
+#: has no `config` object and no progress bar).
+SOLVER_KEYS = {"method", *SEARCH_KEYWORDS} - {"config", "progress"}
 
 
 class ProblemFileError(HstrajError):

@@ -22,7 +22,7 @@ from ._io import load_problem_file
 from ._paper import PAPER_RESULTS, paper_problem
 from ._result import Result
 from ._rosbag import check_new_bag, check_topic
-from ._solve import HS_SETTINGS, LOCAL_METHODS, METHODS, solve
+from ._solve import METHODS, solve
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -155,17 +155,19 @@ def solve_file(args: argparse.Namespace) -> int:
         problem = problem.with_free_knots(args.free_knots)
     if args.method is not None and args.method != settings.get("method"):
         settings["method"] = args.method
-        if args.method in LOCAL_METHODS:
-            # The file's Harmony Search settings were for its own method: drop them.
-            for key in (*HS_SETTINGS, "time_limit"):
-                settings.pop(key, None)
+        # The file's settings were for its own method: drop those the new one does not take.
+        for key in [key for key in settings if key != "method" and key not in METHODS[args.method].keywords]:
+            del settings[key]
     for key in ("iterations", "seed", "runs", "time_limit"):
         value = getattr(args, key)
         if value is not None:
             settings[key] = value
     if args.units is None:
         args.units = units
-    if settings.get("method") not in LOCAL_METHODS:
+    requested = settings.get("method") or "auto"
+    # An unknown method (a file's) is for `solve` to refuse, with its message.
+    method = METHODS.get(requested) if isinstance(requested, str) else None
+    if method is not None and "progress" in method.keywords:
         defaults = HarmonyConfig()
         iterations, runs = settings.get("iterations", defaults.iterations), settings.get("runs", defaults.runs)
         # Only counts that are ints decide on a bar; anything else is for `solve` to refuse.

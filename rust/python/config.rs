@@ -43,8 +43,34 @@ pub struct PyHarmonyConfig {
     pub(crate) runs: usize,
 }
 
+/// See `PyHarmonyConfig::fields`; `to_dict` writes exactly these (tested).
+const FIELDS: [&str; 14] = [
+    "iterations",
+    "seed",
+    "hms",
+    "hmcr",
+    "par",
+    "par_final",
+    "bw",
+    "bw_final",
+    "variant",
+    "constraints",
+    "penalty_weight",
+    "bounds",
+    "runs",
+    "history_points",
+];
+
 #[pymethods]
 impl PyHarmonyConfig {
+    /// The settings' names, in the order of the constructor's keywords, as a tuple: the one
+    /// list of them (`solve`'s keywords, problem files and the CLI check against it).
+    #[classattr]
+    #[pyo3(name = "FIELDS")]
+    fn fields(py: Python<'_>) -> PyResult<Py<PyTuple>> {
+        Ok(PyTuple::new(py, FIELDS)?.unbind())
+    }
+
     #[new]
     #[pyo3(signature = (
         *, iterations=None, seed=None, hms=None, hmcr=None, par=None, par_final=None, bw=None, bw_final=None,
