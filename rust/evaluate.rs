@@ -131,6 +131,21 @@ pub struct Score {
 impl Score {
     pub const WORST: Score =
         Score { scale: f64::INFINITY, total_time: f64::INFINITY, objective: f64::INFINITY, violation: f64::INFINITY };
+
+    /// `rank_key` of this score.
+    pub fn rank_key(&self) -> (f64, f64) {
+        rank_key(self.violation, self.objective)
+    }
+}
+
+/// The order of finished candidates (local solvers' end points, portfolios, the best of
+/// runs), smaller first, the one rule of the package: the violation beyond
+/// `FEASIBILITY_TOLERANCE` (every feasible point equal on it), then the objective. So of two
+/// motions outside a limit the one nearer to feasible wins, not the shorter (Deb's rules, as
+/// the search's `Rank` orders candidates; the search compares raw violations, which its
+/// time scaling makes exactly 0 for the kinematic limits).
+pub fn rank_key(violation: f64, objective: f64) -> (f64, f64) {
+    (if violation > FEASIBILITY_TOLERANCE { violation } else { 0.0 }, objective)
 }
 
 /// The knot constants and differences of a candidate: the problem's own when `free` is empty

@@ -142,9 +142,7 @@ pub fn solve_prepared(
     // Never worse than the start (a solve that did not converge can end anywhere): the
     // start, rescaled, where it ranks better (less violation, then the shorter).
     let start_run = fallback(solution.status, &mut evaluator);
-    let key =
-        |s: &Score| (if s.violation > crate::evaluate::FEASIBILITY_TOLERANCE { s.violation } else { 0.0 }, s.objective);
-    if !run.score.total_time.is_finite() || key(&start_run.score) < key(&run.score) {
+    if !run.score.total_time.is_finite() || start_run.score.rank_key() < run.score.rank_key() {
         return NativeRun { iterations: solution.iterations, ..start_run };
     }
     run

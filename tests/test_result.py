@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import hstraj
+from hstraj._result import best_of
 
 PAPER_OPTIMUM = 8.530954416844
 
@@ -153,3 +154,27 @@ def test_evaluation_and_score_pickle_with_every_field():
     with pytest.raises(hstraj.InvalidArgumentError, match="peak_jerk must have length 6"):
         kwargs = evaluation.__getnewargs_ex__()[1]
         hstraj.Evaluation(**{**kwargs, "peak_jerk": np.ones(5)})
+
+
+def test_one_order_of_motions_the_cores_rank_key():
+    # Deb's rules with the package's tolerance: every feasible motion equal on violation,
+    # then the objective; outside a limit the nearer to feasible first, not the shorter.
+    base = hstraj.paper_problem()
+    lo, hi = base.waypoints.min(axis=0) - 1.0, base.waypoints.max(axis=0) + 1.0
+    p = hstraj.Problem(
+        base.waypoints, base.max_velocity, base.max_acceleration, base.max_jerk, min_position=lo, max_position=hi
+    )
+    outside = hstraj.Result(p, p.naive_start(), method="sqp", status="stopped")
+    inside = hstraj.solve(p)
+    slower_inside = hstraj.Result(p, inside.x * np.r_[np.full(p.n_intervals, 1.5)], method="sqp", status="stopped")
+    assert not outside.feasible and inside.feasible and slower_inside.feasible
+    assert outside.total_time < slower_inside.total_time
+    keys = {
+        name: r.evaluation.rank_key for name, r in (("outside", outside), ("inside", inside), ("slower", slower_inside))
+    }
+    assert keys["inside"][0] == keys["slower"][0] == 0.0 < keys["outside"][0]
+    assert keys["inside"] < keys["slower"] < keys["outside"]
+    assert best_of([outside, slower_inside, inside]) is inside
+    assert best_of([outside, slower_inside]) is slower_inside
+    score = p.score(p.naive_start()[: p.n_intervals])
+    assert score.rank_key == (score.violation, score.objective) and score.violation > hstraj.FEASIBILITY_TOLERANCE

@@ -13,7 +13,7 @@ from typing import Any, Iterable, Mapping, Optional, Tuple
 
 import numpy as np
 
-from ._core import FEASIBILITY_TOLERANCE, Evaluation
+from ._core import Evaluation
 from ._errors import HstrajError, invalid, wrong_type
 from ._files import parse_json, read_text
 from ._problem import Problem
@@ -374,17 +374,11 @@ class Result:
         )
 
 
-def rank_key(violation: float, objective: float) -> Tuple[float, float]:
-    """The order of candidates, as the core's `Rank` has it (Deb's rules): the smaller
-    violation first, every feasible point (violation within `FEASIBILITY_TOLERANCE`) equal
-    on it, then the smaller objective. So of two motions outside a limit the one nearer to
-    feasible wins, not the shorter."""
-    return (violation if violation > FEASIBILITY_TOLERANCE else 0.0, objective)
-
-
 def best_of(results: Iterable[Result]) -> Result:
-    """The best of `results` by `rank_key`; the first of equals wins."""
-    return min(results, key=lambda r: rank_key(r.maxcv, r.fun))
+    """The best of `results` by the core's order (`Evaluation.rank_key`: the least
+    violating first, every feasible one equal on it, then the smaller objective); the first
+    of equals wins."""
+    return min(results, key=lambda r: r.evaluation.rank_key)
 
 
 def _rebuild_result(problem: Problem, x: np.ndarray, fields: dict) -> Result:

@@ -82,7 +82,7 @@ def solve_sqp(
     def rank(z):
         # Feasible first (position limits; the kinematic ones hold after `finish`), then the
         # objective. Between two infeasible points of its own passes SLSQP keeps the shorter,
-        # not the less violating (`rank_key`, the rule everywhere else): this point is where
+        # not the less violating (`Evaluation.rank_key`, the rule everywhere else): this point is where
         # the next pass restarts, and restarts from the least violating went to long detours
         # (a 31-joint Romeo problem of benches/robots.py: 1064 s instead of 23.1 s).
         free = z[n:].reshape(free_shape) if problem.n_free else None

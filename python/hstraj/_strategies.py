@@ -127,7 +127,7 @@ def search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time
 
 
 def within_position_limits(problem: Problem, result: Result) -> Result:
-    """`result`, or, where it violates a position limit, the best (by `rank_key`: the least
+    """`result`, or, where it violates a position limit, the best (by `Evaluation.rank_key`: the least
     violating first) of it and of fallbacks tried in turn until one is feasible: SLSQP from
     it, SLSQP from the naive start, and Harmony Search (which ranks by violation first) then
     SLSQP. SLSQP can stall outside position limits

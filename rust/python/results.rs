@@ -54,6 +54,13 @@ impl PyEvaluation {
 
 #[pymethods]
 impl PyEvaluation {
+    /// `(violation beyond FEASIBILITY_TOLERANCE, else 0; objective)`: the package's order of
+    /// finished motions, smaller first (`evaluate::rank_key`).
+    #[getter]
+    fn rank_key(&self) -> (f64, f64) {
+        crate::evaluate::rank_key(self.max_violation, self.objective)
+    }
+
     /// An evaluation from its fields: what unpickling calls (an evaluation is made by
     /// `Problem.evaluate`, not by hand). Per-joint arrays must have one length.
     #[new]
@@ -207,6 +214,12 @@ impl PyScore {
     #[pyo3(signature = (*, scale, total_time, objective, violation))]
     fn from_fields(scale: f64, total_time: f64, objective: f64, violation: f64) -> PyScore {
         PyScore { scale, total_time, objective, violation }
+    }
+
+    /// `(violation beyond FEASIBILITY_TOLERANCE, else 0; objective)` (`evaluate::rank_key`).
+    #[getter]
+    fn rank_key(&self) -> (f64, f64) {
+        crate::evaluate::rank_key(self.violation, self.objective)
     }
 
     /// Pickle through the keyword constructor.
