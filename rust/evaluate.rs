@@ -289,6 +289,32 @@ impl Evaluator {
         }
     }
 
+    /// The decision vector `z = [h; free]` made exactly feasible for the kinematic limits,
+    /// as every local solver's end point is (they end within their tolerance of a limit, on
+    /// either side): each interval raised to `floor`, then all scaled by their best scale
+    /// (`score`; positions do not scale). With the score there. `None` where that scale is
+    /// not finite (a solver that diverged).
+    pub fn rescale_to_limits(&mut self, problem: &Problem, z: &[f64], floor: f64) -> Option<(Vec<f64>, Score)> {
+        let n = problem.n_intervals();
+        let mut out = z.to_vec();
+        for h in &mut out[..n] {
+            // Not `max`: a NaN interval stays NaN (and the scale with it), where `max` made it
+            // the floor.
+            if *h < floor {
+                *h = floor;
+            }
+        }
+        let scale = self.score(problem, &out[..n], &out[n..]).scale;
+        if !scale.is_finite() {
+            return None;
+        }
+        for h in &mut out[..n] {
+            *h *= scale;
+        }
+        let score = self.score(problem, &out[..n], &out[n..]);
+        Some((out, score))
+    }
+
     /// `Some(rank)` when the shape ranks better than `cutoff` (the worst member of the
     /// search's memory), `None` otherwise. For minimum time without position limits the
     /// acceleration and jerk peaks, which cost a fraction of the velocity peaks, bound the

@@ -106,15 +106,9 @@ pub fn solve_prepared(
     let problem = prepared.nlp.problem();
     let mut evaluator = Evaluator::new(problem);
     let n_intervals = problem.n_intervals();
+    // The interval floor is the method's bound already: nothing to raise.
     let scaled = |z: &[f64], evaluator: &mut Evaluator| {
-        let (h, free) = z.split_at(n_intervals);
-        let score = evaluator.score(problem, h, free);
-        let mut out = z.to_vec();
-        for v in &mut out[..n_intervals] {
-            *v *= score.scale;
-        }
-        let score = evaluator.score(problem, &out[..n_intervals], &out[n_intervals..]);
-        (out, score)
+        evaluator.rescale_to_limits(problem, z, 0.0).unwrap_or_else(|| (z.to_vec(), Score::WORST))
     };
     let fallback = |status: Status, evaluator: &mut Evaluator| {
         let (decision, score) = scaled(start, evaluator);

@@ -197,3 +197,25 @@ def test_the_guard_replaces_a_motion_outside_the_position_limits(monkeypatch):
     assert guarded.feasible and guarded.method == "ipopt"
     assert "after ipopt violated a position limit" in guarded.message
     assert_respects_limits_densely(guarded)
+
+
+def test_the_cores_rescaling_makes_an_end_point_exactly_feasible():
+    # What every local solver's end point goes through: intervals raised to the floor, then
+    # scaled by their exact best scale, so that the motion touches its binding limit.
+    p = hstraj.paper_problem().with_free_knots(1)
+    z = p.naive_start()
+    z[: p.n_intervals] *= np.linspace(0.5, 1.5, p.n_intervals)  # not at its best scale
+    z[0] = 1e-9  # below the floor
+    floor = 1e-3
+    rescaled = p._core.rescale_to_limits(z, floor)
+    h, free = rescaled[: p.n_intervals], rescaled[p.n_intervals :]
+    np.testing.assert_array_equal(free, z[p.n_intervals :])  # positions do not scale
+    ratio = h / np.maximum(z[: p.n_intervals], floor)
+    np.testing.assert_allclose(ratio, ratio[0], rtol=1e-15)
+    r = hstraj.Result(p, rescaled, method="sqp", status="converged")
+    assert r.feasible and -1e-12 < r.evaluation.max_violation <= 1e-12
+    bad = z.copy()
+    bad[1] = np.nan
+    assert p._core.rescale_to_limits(bad, floor) is None
+    with pytest.raises(hstraj.InvalidArgumentError, match="z must have length"):
+        p._core.rescale_to_limits(z[:-1], floor)

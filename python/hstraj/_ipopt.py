@@ -316,7 +316,8 @@ class IpoptSolver:
         start = model.start(z0)
         if start is None:
             raise NumericalRangeError("x0: the spline at this start is not finite", quantity="x0")
-        lbx, ubx = model.bounds(INTERVAL_FLOOR * float(np.mean(z0[:nh])))
+        floor = INTERVAL_FLOOR * float(np.mean(z0[:nh]))
+        lbx, ubx = model.bounds(floor)
         start[:nh] = np.maximum(start[:nh], lbx[:nh])
         unit = float(problem._core.objective(z0))
         # The handler sets the flag the iteration callback reads.
@@ -324,14 +325,11 @@ class IpoptSolver:
             solution = self.solver(x0=start, p=unit, lbx=lbx, ubx=ubx, lbg=model.lbg, ubg=model.ubg)
         stats = self.solver.stats()
         x = np.array(solution["x"]).ravel()
-        z = x[: model.core.n_decision].copy()
-        z[:nh] = np.maximum(z[:nh], lbx[:nh])
-        free = z[nh:].reshape(problem.n_free, problem.n_joints) if problem.n_free else None
-        score = problem._core.score(z[:nh], free)
-        if not np.isfinite(score.scale):
-            z = np.asarray(z0, dtype=float).copy()  # IPOPT diverged: nothing better than the start
-        else:
-            z[:nh] *= score.scale
+        # The core's exact rescaling makes the end point feasible to rounding; where IPOPT
+        # diverged there is nothing better than the start.
+        z = problem._core.rescale_to_limits(np.ascontiguousarray(x[: model.core.n_decision]), floor)
+        if z is None:
+            z = np.asarray(z0, dtype=float).copy()
         if self._interrupted[0]:
             status, message = Status.INTERRUPTED, "IPOPT: interrupted (Ctrl-C); the point reached"
         elif stats["success"]:

@@ -69,15 +69,12 @@ def solve_sqp(
     free_shape = (problem.n_free, problem.n_joints)
     began = time.perf_counter()
 
-    def finish(z):
-        # SLSQP ends within its tolerance of the constraint boundary, on either side. The
-        # exact best scale of its shape (closed form, for either objective; positions do
-        # not scale) makes the point feasible to rounding.
-        z = z.copy()
-        z[:n] = np.maximum(z[:n], floor)
-        free = z[n:].reshape(free_shape) if problem.n_free else None
-        z[:n] *= core.score(z[:n], free).scale
-        return z
+    def finish(z, otherwise):
+        # SLSQP ends within its tolerance of the constraint boundary, on either side: the
+        # core's exact rescaling makes the point feasible to rounding (`otherwise` where
+        # SLSQP diverged).
+        rescaled = core.rescale_to_limits(np.ascontiguousarray(z, dtype=float), floor)
+        return otherwise if rescaled is None else rescaled
 
     def rank(z):
         # Feasible first (position limits; the kinematic ones hold after `finish`), then the
@@ -92,7 +89,7 @@ def solve_sqp(
     # directional derivative"). Restarting it from its own end point, rescaled to
     # feasibility, recovers (measured on random problems: BENCHMARKS.md). Stop when a pass
     # succeeds without improving.
-    best = finish(start)
+    best = finish(start, start)
     iterations, messages, converged = 0, [], False
     point = start
     bounds = [(floor / interval_unit, None)] * n + [(None, None)] * (start.shape[0] - n)
@@ -112,7 +109,7 @@ def solve_sqp(
             )
         iterations += int(solution.nit)
         messages.append(str(solution.message))
-        candidate = finish(to_variables(solution.x))
+        candidate = finish(to_variables(solution.x), best)
         (worse_now, new), (worse_before, old) = rank(candidate), rank(best)
         improved = (worse_now, new) < (worse_before, old * (1 - 1e-13))
         if (worse_now, new) <= (worse_before, old):

@@ -203,6 +203,30 @@ impl CoreProblem {
         matrix(py, p.n_free(), p.n_joints(), p.default_free_positions())
     }
 
+    /// The decision vector `z` (`n_variables` long) made exactly feasible for the kinematic
+    /// limits, as every local solver's end point is: its intervals raised to `floor`, then
+    /// scaled by their best scale (`evaluate::Evaluator::rescale_to_limits`). `None` where
+    /// that scale is not finite (a solver that diverged; `z` may hold anything then).
+    fn rescale_to_limits<'py>(
+        &self,
+        py: Python<'py>,
+        z: PyReadonlyArray1<'py, f64>,
+        floor: f64,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        let z = slice("z", &z)?;
+        if z.len() != self.problem.n_variables() {
+            return Err(to_py(HstrajError::WrongLength {
+                quantity: "z",
+                expected: self.problem.n_variables(),
+                hint: " (the intervals, then the free positions)",
+                got: z.len(),
+            }));
+        }
+        crate::error::check_finite("floor", crate::error::Index::None, floor).map_err(to_py)?;
+        let rescaled = Evaluator::new(&self.problem).rescale_to_limits(&self.problem, z, floor);
+        Ok(rescaled.map(|(z, _)| PyArray1::from_vec(py, z)))
+    }
+
     /// The simultaneous formulation of this problem (`SimultaneousModel`), its structure
     /// computed once: what IPOPT solves (`hstraj._ipopt`).
     fn simultaneous_model(&self) -> PySimultaneousModel {
