@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import random_problem
+from helpers import random_problem
 from hstraj import _solve
 
 

@@ -41,6 +41,17 @@ def test_json_round_trip(result, tmp_path):
         hstraj.Result.from_json_text('{"format": "something else"}')
 
 
+def test_from_json_reads_a_path_whatever_its_name(result, tmp_path, monkeypatch):
+    # A str is a file name, never parsed as JSON text (`from_json_text` takes that): a
+    # relative name that begins like JSON is read as the file it names; only where no such
+    # file exists does the error point to `from_json_text`.
+    monkeypatch.chdir(tmp_path)
+    result.to_json("{result}.json")
+    assert hstraj.Result.from_json("{result}.json") == result
+    with pytest.raises(hstraj.InvalidArgumentError, match="from_json_text"):
+        hstraj.Result.from_json(result.to_json())
+
+
 def test_joint_trajectory_shape(result):
     msg = result.trajectory.to_joint_trajectory()
     assert msg["joint_names"] == [f"joint_{j}" for j in range(1, 7)]

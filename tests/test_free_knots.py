@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import assert_respects_limits_densely
+from helpers import assert_respects_limits_densely
 from hstraj._continuation import INSERTIONS, insert_knots
 
 #: Reference optima of the paper's problem with e free knots per via-interval (problem.md).

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import random_problem, with_limits
+from helpers import random_problem, with_limits
 from hstraj import _ipopt
 
 pytest.importorskip("casadi")

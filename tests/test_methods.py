@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import assert_respects_limits_densely, random_problem
+from helpers import assert_respects_limits_densely, random_problem
 from hstraj._result import Result, Status
 
 # SLSQP from the naive start, polished: the best total time known for the paper's problem.

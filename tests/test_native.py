@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import assert_respects_limits_densely, random_problem, with_limits
+from helpers import assert_respects_limits_densely, random_problem, with_limits
 from hstraj._continuation import continuation
 from hstraj._ipopt import IpoptSolver
 from hstraj._result import Result

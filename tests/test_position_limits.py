@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import assert_respects_limits_densely
+from helpers import assert_respects_limits_densely
 from hstraj._ipopt import solve_ipopt
 from hstraj._result import Result, Status, best_of
 

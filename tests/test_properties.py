@@ -8,7 +8,7 @@ from hypothesis.extra.numpy import arrays
 from scipy.interpolate import CubicSpline
 
 import hstraj
-from conftest import assert_peaks_match_sampling
+from helpers import assert_peaks_match_sampling
 
 finite = dict(allow_nan=False, allow_infinity=False)
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from conftest import assert_respects_limits_densely, random_problem
+from helpers import assert_respects_limits_densely, random_problem
 
 PAPER_HS_200K = 8.5577
 

@@ -4,7 +4,7 @@ spline through the same knots, dense sampling, finite differences)."""
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from conftest import assert_peaks_match_sampling
+from helpers import assert_peaks_match_sampling
 
 
 def via_rows(n_knots):

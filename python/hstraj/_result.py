@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import enum
 import json
+import os
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
@@ -270,8 +271,10 @@ class Result:
         """A `Result` from a file that `to_json` wrote (format versions 1 and 2); for JSON
         text, `from_json_text`. Every key is checked: a file that is not such a result
         raises `InvalidArgumentError` naming the key (`quantity` is it, e.g. ``"runs[0].nit"``);
-        one that cannot be opened raises its `OSError`."""
-        if isinstance(path, str) and path.lstrip()[:1] in ("{", "["):
+        one that cannot be opened raises its `OSError`. A str is a file name: only where no
+        such file exists and it reads like JSON text does the error say to use
+        `from_json_text` (an `InvalidArgumentError`), so a file named ``{run}.json`` reads."""
+        if isinstance(path, str) and path.lstrip()[:1] in ("{", "[") and not os.path.exists(path):
             raise invalid("from_json takes a path; for JSON text use Result.from_json_text", "path")
         return cls._from_parsed(read_text(path, "path"), str(path))
 
