@@ -47,6 +47,7 @@ def solve_sqp(
     spread = float(np.max(np.ptp(problem.waypoints, axis=0))) if problem.n_free else 1.0
     units = np.concatenate([np.full(n, interval_unit), np.full(start.shape[0] - n, spread or 1.0)])
     objective_unit = float(core.objective(start))
+    nlp = core.reduced_nlp()  # one evaluator for the whole solve
     floor = 1e-6 * interval_unit
     evaluations = 0
 
@@ -59,12 +60,13 @@ def solve_sqp(
         nonlocal evaluations
         evaluations += 1
         z = to_variables(x)
-        return core.objective(z) / objective_unit, core.objective_gradient(z) * (units / objective_unit)
+        value, gradient = nlp.objective_and_gradient(z)
+        return value / objective_unit, gradient * (units / objective_unit)
 
     constraint = {
         "type": "ineq",
-        "fun": lambda x: core.constraints(to_variables(x)),
-        "jac": lambda x: core.constraint_jacobian(to_variables(x)) * units,
+        "fun": lambda x: nlp.constraints(to_variables(x)),
+        "jac": lambda x: nlp.jacobian(to_variables(x)) * units,
     }
     free_shape = (problem.n_free, problem.n_joints)
     began = time.perf_counter()

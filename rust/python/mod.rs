@@ -5,6 +5,7 @@ mod arrays;
 mod config;
 mod errors;
 mod problem;
+mod reduced;
 mod results;
 mod simultaneous;
 mod trajectory;
@@ -21,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::PyEvaluation>()?;
     m.add_class::<results::PyScore>()?;
     m.add_class::<results::PySearchRun>()?;
+    m.add_class::<reduced::PyReducedNlp>()?;
     m.add_class::<simultaneous::PySimultaneousModel>()?;
     m.add_class::<trajectory::PyTrajectory>()?;
     m.add_class::<trajectory::PySamples>()?;

@@ -12,6 +12,7 @@ use pyo3::types::PyList;
 use super::arrays::{matrix, slice, vector};
 use super::config::PyHarmonyConfig;
 use super::errors::{internal_error, to_py, wrong_type};
+use super::reduced::PyReducedNlp;
 use super::results::{PyEvaluation, PyScore, PySearchRun};
 use super::simultaneous::PySimultaneousModel;
 use super::trajectory::PyTrajectory;
@@ -19,7 +20,7 @@ use crate::error::HstrajError;
 use crate::evaluate::Evaluator;
 use crate::harmony::Control;
 use crate::native;
-use crate::nlp::{constraint_count, NlpEvaluator};
+use crate::nlp::NlpEvaluator;
 use crate::problem::{KnotKind, Objective, Problem};
 use crate::search::harmony_search_runs_from;
 use crate::trajectory::Trajectory;
@@ -294,22 +295,9 @@ impl CoreProblem {
         Ok(PyTrajectory::new(trajectory))
     }
 
-    /// The per-interval constraint vector at the decision vector `x = [intervals; free
-    /// positions]` (all entries >= 0 when feasible).
-    fn constraints(&self, py: Python<'_>, x: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray1<f64>>> {
-        let h = self.variables(&x)?;
-        let mut out = vec![0.0; constraint_count(&self.problem)];
-        NlpEvaluator::new(&self.problem).values(&self.problem, h, &mut out);
-        vector(py, &out)
-    }
-
-    /// Jacobian of `constraints`, shape (len(constraints), n_variables).
-    fn constraint_jacobian(&self, py: Python<'_>, x: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray2<f64>>> {
-        let h = self.variables(&x)?;
-        let rows = constraint_count(&self.problem);
-        let mut out = vec![0.0; rows * h.len()];
-        NlpEvaluator::new(&self.problem).jacobian(&self.problem, h, &mut out);
-        matrix(py, rows, h.len(), out)
+    /// The reduced formulation of this problem, as SLSQP consumes it (`ReducedNlp`).
+    fn reduced_nlp(&self) -> PyReducedNlp {
+        PyReducedNlp::new(&self.problem)
     }
 
     /// The objective at the decision vector `x` (not rescaled).
@@ -317,14 +305,6 @@ impl CoreProblem {
         let h = self.variables(&x)?;
         let mut gradient = vec![0.0; h.len()];
         Ok(NlpEvaluator::new(&self.problem).objective_and_gradient(&self.problem, h, &mut gradient))
-    }
-
-    /// Gradient of `objective` at the decision vector `x`.
-    fn objective_gradient(&self, py: Python<'_>, x: PyReadonlyArray1<'_, f64>) -> PyResult<Py<PyArray1<f64>>> {
-        let h = self.variables(&x)?;
-        let mut gradient = vec![0.0; h.len()];
-        NlpEvaluator::new(&self.problem).objective_and_gradient(&self.problem, h, &mut gradient);
-        vector(py, &gradient)
     }
 
     /// Harmony Search runs with the GIL released, one `SearchRun` each, in run order.
