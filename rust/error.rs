@@ -83,6 +83,10 @@ pub enum HstrajError {
     /// A name that is not one of the choices.
     #[error("{quantity} must be one of {choices}, got '{got}'")]
     UnknownName { quantity: &'static str, choices: &'static str, got: String },
+    /// Two inputs that must agree and do not (a target problem that is not the source's
+    /// via-points with more free knots, say).
+    #[error("{quantity}: {reason}")]
+    Mismatch { quantity: &'static str, reason: String },
     /// A problem that has no solution as posed.
     #[error("{reason}")]
     Infeasible { quantity: &'static str, index: Index, value: Option<f64>, reason: String },
@@ -116,6 +120,7 @@ impl HstrajError {
             | HstrajError::IntegerOutOfRange { quantity, .. }
             | HstrajError::NotBelow { quantity, .. }
             | HstrajError::UnknownName { quantity, .. }
+            | HstrajError::Mismatch { quantity, .. }
             | HstrajError::Infeasible { quantity, .. } => Some(quantity),
             HstrajError::TooLarge(request) => Some(request.quantity),
             HstrajError::OutsideTimeRange { .. } => Some("t"),
@@ -147,7 +152,7 @@ impl HstrajError {
             HstrajError::IntegerOutOfRange { value, .. } => Some(*value as f64),
             HstrajError::WrongLength { got, .. } | HstrajError::TooFew { got, .. } => Some(*got as f64),
             HstrajError::Infeasible { value, .. } => *value,
-            HstrajError::UnknownName { .. } | HstrajError::Overflow(_) => None,
+            HstrajError::UnknownName { .. } | HstrajError::Mismatch { .. } | HstrajError::Overflow(_) => None,
         }
     }
 }

@@ -21,6 +21,7 @@ pub mod harmony;
 pub mod hyper;
 pub mod interior;
 pub mod kkt;
+pub mod knots;
 pub mod native;
 pub mod nlp;
 pub mod paper;

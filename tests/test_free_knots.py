@@ -70,7 +70,7 @@ def test_inserting_a_knot_on_the_curve_leaves_the_motion_unchanged(paper_free, r
     # the spline as it was (same duration, same states everywhere).
     r = paper_free[1]
     target = r.problem.with_free_knots(2)
-    z = insert_knots(r, target, INSERTIONS[rule])
+    z = insert_knots(r, target, rule)
     assert z[: target.n_intervals].sum() == pytest.approx(r.total_time, rel=1e-12)
     before = r.trajectory
     after = target.trajectory(z[: target.n_intervals], z[target.n_intervals :].reshape(target.n_free, 6))

@@ -197,7 +197,7 @@ def test_a_start_given_twice_is_solved_once_and_shares_its_end_point():
 
 def continuation_start_of(problem):
     """The paper's optimum without free knots with `problem`'s knots inserted on it."""
-    from hstraj._continuation import insert_knots, longest
+    from hstraj._continuation import insert_knots
 
     base = hstraj.solve(problem.with_free_knots(0))
-    return insert_knots(base, problem, longest)
+    return insert_knots(base, problem)

@@ -16,7 +16,7 @@ every reference optimum for 1 to 4 free knots.
 from __future__ import annotations
 
 import time
-from typing import Callable, Dict, List, Sequence, Tuple
+from typing import List, Sequence
 
 import numpy as np
 
@@ -27,42 +27,13 @@ from ._result import Result, Status, best_of
 from ._sqp import solve_sqp
 
 
-def _allowed_span(kinds: Sequence[str], via_interval: int) -> Tuple[int, int]:
-    """Knot indices `(first, last)` between which the free knots of a via-interval lie: from
-    its via-point (the extra knot for the first) to the next (the extra knot for the last)."""
-    vias = [k for k, kind in enumerate(kinds) if kind == "via"]
-    first = vias[via_interval] if via_interval > 0 else 1
-    last = vias[via_interval + 1] if via_interval + 1 < len(vias) - 1 else len(kinds) - 2
-    return first, last
-
-
-def insert_knots(result: Result, target: Problem, choose: Callable[[np.ndarray, int, int], int]) -> np.ndarray:
-    """A decision vector of `target` (one more free knot than `result`'s problem in some
+def insert_knots(result: Result, target: Problem, rule: str = "longest") -> np.ndarray:
+    """A decision vector of `target` (the same via-points with more free knots in some
     via-intervals) describing the same motion as `result`: each new knot splits the
-    sub-interval `choose(knot_times, first, last)` of its via-interval at its middle, at the
-    position of the motion there."""
-    trajectory = result.trajectory
-    times = list(trajectory.knot_times)
-    positions = list(trajectory.knot_positions)
-    kinds = list(result.problem.knot_kinds)
-    have, want = result.problem.free_knots, target.free_knots
-    # Right to left, so that inserting does not move the knots still to be found.
-    for interval in reversed(range(len(want))):
-        for _ in range(want[interval] - have[interval]):
-            first, last = _allowed_span(kinds, interval)
-            k = choose(np.asarray(times), first, last)
-            t = 0.5 * (times[k] + times[k + 1])
-            times.insert(k + 1, t)
-            positions.insert(k + 1, trajectory.sample(t).position[0])
-            kinds.insert(k + 1, "free")
-    assert kinds == list(target.knot_kinds), (kinds, list(target.knot_kinds))
-    free = np.array([q for q, kind in zip(positions, kinds) if kind == "free"])
-    return target.variables(np.diff(times), free.reshape(target.n_free, target.n_joints))
-
-
-def longest(times: np.ndarray, first: int, last: int) -> int:
-    """The longest sub-interval between knots `first` and `last`."""
-    return first + int(np.argmax(np.diff(times[first : last + 1])))
+    sub-interval `rule` picks (one of `INSERTIONS`) of its via-interval at its middle, at
+    the position of the motion there. The core's (`rust/knots.rs`), which owns the knot
+    layout."""
+    return result.problem._core.insert_knots(result.intervals, result.free_positions, target._core, rule)
 
 
 def levels(counts: Sequence[int]) -> List[List[int]]:
@@ -71,18 +42,10 @@ def levels(counts: Sequence[int]) -> List[List[int]]:
     return [[min(level, e) for e in counts] for level in range(1, max(counts) + 1)]
 
 
-def first(times: np.ndarray, first: int, last: int) -> int:
-    """The first sub-interval of the via-interval."""
-    return first
+#: Where each level's new knots go, one start each (`insert_knots`' rules): in the longest,
+#: the first or the last sub-interval of their via-interval.
+INSERTIONS = ("longest", "first", "last")
 
-
-def last(times: np.ndarray, first: int, last: int) -> int:
-    """The last sub-interval of the via-interval."""
-    return last - 1
-
-
-#: Where each level's new knots go, one start each.
-INSERTIONS: Dict[str, Callable[[np.ndarray, int, int], int]] = {"longest": longest, "first": first, "last": last}
 
 #: Random starts added at the last level, up to `RANDOM_UP_TO` free knots per interval: on
 #: random problems with 1 and 2 the continuation and independent random starts each miss
@@ -142,7 +105,7 @@ def interrupted_as(
     interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best motion so far is in .result")
     interrupted.result = Result(  # type: ignore[attr-defined]
         problem,
-        point.x if same else insert_knots(point, problem, longest),
+        point.x if same else insert_knots(point, problem),
         method=method,
         status=Status.INTERRUPTED,
         message="interrupted (Ctrl-C): the best motion so far, with the free knots it lacked inserted on it",
@@ -210,7 +173,7 @@ def continuation(problem: Problem, base: Result, method: str, local: str = "nati
     try:
         for counts in levels(problem.free_knots):
             level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
-            starts = [level.naive_start()] + [insert_knots(best, level, rule) for rule in INSERTIONS.values()]
+            starts = [level.naive_start()] + [insert_knots(best, level, rule) for rule in INSERTIONS]
             if level is problem and max(counts) <= RANDOM_UP_TO:
                 starts += random_starts(level, RANDOM_STARTS)
             extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if local == "native" and level is problem else ()

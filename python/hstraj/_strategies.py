@@ -10,7 +10,7 @@ import dataclasses
 import time
 
 from . import _ipopt
-from ._continuation import continuation, insert_knots, interrupted_as, longest
+from ._continuation import continuation, insert_knots, interrupted_as
 from ._core import HarmonyConfig
 from ._hs import harmony_search
 from ._ipopt import solve_ipopt
@@ -92,7 +92,7 @@ def search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time
         )
     except KeyboardInterrupt as err:
         raise with_free_knots(err, problem, "hs") from None
-    start = insert_knots(base, problem, longest)
+    start = insert_knots(base, problem)
     remaining = None if time_limit is None else max(time_limit - (time.perf_counter() - began), 1e-3)
     result = harmony_search(
         problem, settings, time_limit=remaining, progress=progress, starts=start[None, :], fill_memory=True
@@ -150,7 +150,7 @@ def within_position_limits(problem: Problem, result: Result) -> Result:
         found = search_and_polish(base, HarmonyConfig(), None, False)
         if not problem.n_free:
             return found
-        inserted = insert_knots(found, problem, longest)
+        inserted = insert_knots(found, problem)
         return Result(
             problem,
             inserted,

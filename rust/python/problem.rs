@@ -19,6 +19,7 @@ use super::trajectory::PyTrajectory;
 use crate::error::HstrajError;
 use crate::evaluate::Evaluator;
 use crate::harmony::Control;
+use crate::knots::{insert_knots, Insertion};
 use crate::native;
 use crate::nlp::NlpEvaluator;
 use crate::problem::{KnotKind, Objective, Problem};
@@ -293,6 +294,27 @@ impl CoreProblem {
         let free = self.free(&free_positions)?;
         let trajectory = Trajectory::new(&self.problem, slice("intervals", &intervals)?, free).map_err(to_py)?;
         Ok(PyTrajectory::new(trajectory))
+    }
+
+    /// The decision vector of `target` (the same via-points with at least as many free knots
+    /// per interval) describing this problem's motion at `intervals` and `free_positions`:
+    /// each knot `target` has more splits the sub-interval `rule` picks ("longest", "first"
+    /// or "last" of its via-interval), at the middle, at the motion's position there
+    /// (`knots::insert_knots`).
+    #[pyo3(signature = (intervals, free_positions, target, rule))]
+    fn insert_knots<'py>(
+        &self,
+        py: Python<'py>,
+        intervals: PyReadonlyArray1<'py, f64>,
+        free_positions: Option<PyReadonlyArray2<'py, f64>>,
+        target: &CoreProblem,
+        rule: &str,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let rule = Insertion::from_name(rule).map_err(to_py)?;
+        let free = self.free(&free_positions)?;
+        let h = self.intervals("intervals", &intervals)?;
+        let z = insert_knots(&self.problem, h, free, &target.problem, rule).map_err(to_py)?;
+        Ok(PyArray1::from_vec(py, z))
     }
 
     /// The reduced formulation of this problem, as SLSQP consumes it (`ReducedNlp`).
