@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use hstraj::paper::paper_problem;
-use hstraj::{harmony_search, native, Constraints, Control, Evaluator, HarmonyConfig, Problem};
+use hstraj::{harmony_search, native, ConstraintHandling, Control, Evaluator, HarmonyConfig, Problem};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::hint::black_box;
@@ -43,7 +43,9 @@ fn full_search(c: &mut Criterion) {
     group.bench_function("paper/200k iterations", |b| {
         b.iter_batched(
             Control::default,
-            |control| harmony_search(&problem, &HarmonyConfig::default(), Constraints::TimeScaling, &control).unwrap(),
+            |control| {
+                harmony_search(&problem, &HarmonyConfig::default(), ConstraintHandling::TimeScaling, &control).unwrap()
+            },
             BatchSize::SmallInput,
         )
     });
@@ -60,7 +62,9 @@ fn scaling(c: &mut Criterion) {
             let config = HarmonyConfig { iterations: ITERATIONS, ..HarmonyConfig::default() };
             group.throughput(Throughput::Elements(ITERATIONS));
             group.bench_with_input(BenchmarkId::new(format!("joints={joints}"), points), &problem, |b, problem| {
-                b.iter(|| harmony_search(problem, &config, Constraints::TimeScaling, &Control::default()).unwrap())
+                b.iter(|| {
+                    harmony_search(problem, &config, ConstraintHandling::TimeScaling, &Control::default()).unwrap()
+                })
             });
         }
     }

@@ -40,5 +40,5 @@ pub use error::{ErrorKind, HstrajError, Index, Result};
 pub use evaluate::{Evaluator, Peaks, Score, FEASIBILITY_TOLERANCE};
 pub use harmony::{Control, Fitness, HarmonyConfig, Rank, SearchRun, Termination, Variant};
 pub use problem::{Objective, Problem};
-pub use search::{harmony_search, harmony_search_runs, harmony_search_runs_from, Constraints, SearchResult};
+pub use search::{harmony_search, harmony_search_runs, harmony_search_runs_from, ConstraintHandling, SearchResult};
 pub use trajectory::{JointState, Trajectory};

@@ -1,9 +1,9 @@
 //! Harmony Search applied to trajectory timing: the two `Fitness` implementations, and the
 //! problem-level entry points that turn the best member into interval times.
 //!
-//! With `Constraints::TimeScaling` (the default) every candidate shape is scaled to its
+//! With `ConstraintHandling::TimeScaling` (the default) every candidate shape is scaled to its
 //! smallest feasible duration before it is scored (see `evaluate`), so every improvisation is
-//! a feasible trajectory and the search is over shapes only. With `Constraints::Penalty` the
+//! a feasible trajectory and the search is over shapes only. With `ConstraintHandling::Penalty` the
 //! decision variables are the interval times themselves, within fixed bounds, and limit
 //! violations are added to the objective: the paper's way, kept for comparison.
 
@@ -12,8 +12,10 @@ use crate::evaluate::{objective_at, Evaluator, Score};
 use crate::harmony::{self, Control, Fitness, HarmonyConfig, Rank, SearchRun, Termination};
 use crate::problem::Problem;
 
+/// How Harmony Search handles the limits (the `constraints` setting of `HarmonyConfig`):
+/// named apart from the NLP formulations' constraint vectors (`nlp`, `simultaneous`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Constraints {
+pub enum ConstraintHandling {
     /// Scale each shape to feasibility (exact, the default). Shapes live in `[lower, upper]`.
     TimeScaling,
     /// The paper's way: intervals in seconds within `[lower, upper]`, objective plus
@@ -21,16 +23,16 @@ pub enum Constraints {
     Penalty { weight: f64 },
 }
 
-impl Constraints {
+impl ConstraintHandling {
     pub const NAMES: &'static str = "'scaling', 'penalty'";
     /// The penalty weight when none is given.
     pub const DEFAULT_PENALTY_WEIGHT: f64 = 1000.0;
 
     /// From the binding's names; `weight` only with `"penalty"` (default
     /// `DEFAULT_PENALTY_WEIGHT`).
-    pub fn from_name(name: &str, weight: Option<f64>) -> Result<Constraints> {
+    pub fn from_name(name: &str, weight: Option<f64>) -> Result<ConstraintHandling> {
         match (name, weight) {
-            ("scaling", None) => Ok(Constraints::TimeScaling),
+            ("scaling", None) => Ok(ConstraintHandling::TimeScaling),
             ("scaling", Some(value)) => Err(HstrajError::OutOfRange {
                 quantity: "penalty_weight",
                 index: Index::None,
@@ -38,7 +40,7 @@ impl Constraints {
                 value,
             }),
             ("penalty", weight) => {
-                let weight = weight.unwrap_or(Constraints::DEFAULT_PENALTY_WEIGHT);
+                let weight = weight.unwrap_or(ConstraintHandling::DEFAULT_PENALTY_WEIGHT);
                 if !(weight.is_finite() && weight > 0.0) {
                     return Err(HstrajError::OutOfRange {
                         quantity: "penalty_weight",
@@ -47,18 +49,20 @@ impl Constraints {
                         value: weight,
                     });
                 }
-                Ok(Constraints::Penalty { weight })
+                Ok(ConstraintHandling::Penalty { weight })
             }
-            _ => {
-                Err(HstrajError::UnknownName { quantity: "constraints", choices: Constraints::NAMES, got: name.into() })
-            }
+            _ => Err(HstrajError::UnknownName {
+                quantity: "constraints",
+                choices: ConstraintHandling::NAMES,
+                got: name.into(),
+            }),
         }
     }
 
     pub fn name(self) -> &'static str {
         match self {
-            Constraints::TimeScaling => "scaling",
-            Constraints::Penalty { .. } => "penalty",
+            ConstraintHandling::TimeScaling => "scaling",
+            ConstraintHandling::Penalty { .. } => "penalty",
         }
     }
 
@@ -67,11 +71,11 @@ impl Constraints {
     /// has intervals of 0.7 to 3 s).
     pub fn default_bounds(self) -> (f64, f64) {
         match self {
-            Constraints::TimeScaling => {
+            ConstraintHandling::TimeScaling => {
                 let defaults = HarmonyConfig::default();
                 (defaults.lower, defaults.upper)
             }
-            Constraints::Penalty { .. } => (0.1, 5.0),
+            ConstraintHandling::Penalty { .. } => (0.1, 5.0),
         }
     }
 }
@@ -274,13 +278,15 @@ impl SearchResult {
 pub fn harmony_search(
     problem: &Problem,
     config: &HarmonyConfig,
-    constraints: Constraints,
+    constraints: ConstraintHandling,
     control: &Control,
 ) -> Result<SearchResult> {
     let bounds = (config.lower, config.upper);
     let run = match constraints {
-        Constraints::TimeScaling => harmony::harmony_search(&mut TimeScaling::new(problem, bounds), config, control)?,
-        Constraints::Penalty { weight } => {
+        ConstraintHandling::TimeScaling => {
+            harmony::harmony_search(&mut TimeScaling::new(problem, bounds), config, control)?
+        }
+        ConstraintHandling::Penalty { weight } => {
             harmony::harmony_search(&mut Penalty::new(problem, bounds, weight), config, control)?
         }
     };
@@ -291,7 +297,7 @@ pub fn harmony_search(
 pub fn harmony_search_runs(
     problem: &Problem,
     config: &HarmonyConfig,
-    constraints: Constraints,
+    constraints: ConstraintHandling,
     runs: usize,
     control: &Control,
 ) -> Result<Vec<SearchResult>> {
@@ -307,7 +313,7 @@ pub fn harmony_search_runs(
 pub fn harmony_search_runs_from(
     problem: &Problem,
     config: &HarmonyConfig,
-    constraints: Constraints,
+    constraints: ConstraintHandling,
     runs: usize,
     control: &Control,
     starts: &[Vec<f64>],
@@ -317,7 +323,7 @@ pub fn harmony_search_runs_from(
     let starts =
         starts.iter().map(|z| search_variables(problem, bounds, constraints, z)).collect::<Result<Vec<_>>>()?;
     let runs = match constraints {
-        Constraints::TimeScaling => harmony::harmony_search_runs_from(
+        ConstraintHandling::TimeScaling => harmony::harmony_search_runs_from(
             || TimeScaling::new(problem, bounds),
             config,
             runs,
@@ -325,7 +331,7 @@ pub fn harmony_search_runs_from(
             &starts,
             fill,
         )?,
-        Constraints::Penalty { weight } => harmony::harmony_search_runs_from(
+        ConstraintHandling::Penalty { weight } => harmony::harmony_search_runs_from(
             || Penalty::new(problem, bounds, weight),
             config,
             runs,
@@ -338,7 +344,12 @@ pub fn harmony_search_runs_from(
 }
 
 /// The search's variables of the decision vector `z` (see `harmony_search_runs_from`).
-fn search_variables(problem: &Problem, bounds: (f64, f64), constraints: Constraints, z: &[f64]) -> Result<Vec<f64>> {
+fn search_variables(
+    problem: &Problem,
+    bounds: (f64, f64),
+    constraints: ConstraintHandling,
+    z: &[f64],
+) -> Result<Vec<f64>> {
     if z.len() != problem.n_variables() {
         return Err(HstrajError::WrongLength {
             quantity: "starts",
@@ -351,8 +362,8 @@ fn search_variables(problem: &Problem, bounds: (f64, f64), constraints: Constrai
     problem.check_intervals_named("starts", h)?;
     problem.check_free_positions(free)?;
     let factor = match constraints {
-        Constraints::TimeScaling => bounds.1 / h.iter().fold(0.0, |m: f64, &v| m.max(v)),
-        Constraints::Penalty { .. } => 1.0,
+        ConstraintHandling::TimeScaling => bounds.1 / h.iter().fold(0.0, |m: f64, &v| m.max(v)),
+        ConstraintHandling::Penalty { .. } => 1.0,
     };
     let mut x: Vec<f64> = h.iter().map(|&v| (v * factor).clamp(bounds.0, bounds.1)).collect();
     x.extend(PositionMap::new(problem, bounds).unmap(free));

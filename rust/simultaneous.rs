@@ -15,7 +15,7 @@
 //! - with position limits, two position certificate auxiliaries `(b1, b2)` per interval,
 //!   joint and side.
 //!
-//! Constraints, element by element (each element is a small function of at most
+//! ConstraintHandling, element by element (each element is a small function of at most
 //! `MAX_LOCAL` variables, differentiated to second order by `Hyper`):
 //!
 //! - continuity of velocity at every interior knot and joint, in units of the joint's

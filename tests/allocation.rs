@@ -6,7 +6,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use hstraj::paper::paper_problem;
-use hstraj::{harmony_search, Constraints, Control, Evaluator, HarmonyConfig};
+use hstraj::{harmony_search, ConstraintHandling, Control, Evaluator, HarmonyConfig};
 
 struct Counting;
 
@@ -50,7 +50,7 @@ fn search_allocations_do_not_grow_with_iterations() {
     let run = |iterations| {
         allocations_of(|| {
             let config = HarmonyConfig { iterations, ..HarmonyConfig::default() };
-            harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
+            harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default()).unwrap();
         })
     };
     let (short, long) = (run(1_000), run(100_000));

@@ -6,7 +6,7 @@ mod common;
 
 use common::{dense_spline_through, dense_state, random_problem, spec_knots};
 use hstraj::paper::paper_problem;
-use hstraj::{harmony_search, Constraints, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
+use hstraj::{harmony_search, ConstraintHandling, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -132,7 +132,7 @@ fn time_scaling_keeps_free_positions_and_lands_on_a_limit() {
 fn harmony_search_over_free_knots_returns_a_feasible_motion() {
     let problem = paper_problem().with_free_knots(&[1, 1, 1]).unwrap();
     let config = HarmonyConfig { iterations: 50_000, ..HarmonyConfig::default() };
-    let r = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
+    let r = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default()).unwrap();
     assert_eq!(r.intervals.len(), problem.n_intervals());
     assert_eq!(r.free_positions.len(), problem.n_free() * 6);
     let peaks = Evaluator::new(&problem).peaks(&problem, &r.intervals, &r.free_positions).clone();

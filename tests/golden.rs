@@ -4,13 +4,13 @@
 //! deliberate, and announced.
 
 use hstraj::paper::paper_problem;
-use hstraj::{harmony_search, Constraints, Control, HarmonyConfig, Objective, Problem, Variant};
+use hstraj::{harmony_search, ConstraintHandling, Control, HarmonyConfig, Objective, Problem, Variant};
 
 fn bits(h: &[f64]) -> Vec<u64> {
     h.iter().map(|x| x.to_bits()).collect()
 }
 
-fn run(config: HarmonyConfig, constraints: Constraints) -> Vec<u64> {
+fn run(config: HarmonyConfig, constraints: ConstraintHandling) -> Vec<u64> {
     bits(&harmony_search(&paper_problem(), &config, constraints, &Control::default()).unwrap().intervals)
 }
 
@@ -25,36 +25,36 @@ fn default_search_seeds_0_to_4_are_bit_identical() {
     ];
     for (seed, want) in expected.iter().enumerate() {
         let config = HarmonyConfig { seed: seed as u64, ..HarmonyConfig::default() };
-        assert_eq!(run(config, Constraints::TimeScaling), want.to_vec(), "seed {seed}");
+        assert_eq!(run(config, ConstraintHandling::TimeScaling), want.to_vec(), "seed {seed}");
     }
 }
 
 #[test]
 fn variants_penalty_and_small_memory_are_bit_identical() {
     let short = HarmonyConfig { iterations: 20_000, ..HarmonyConfig::default() };
-    let cases: [(&str, HarmonyConfig, Constraints, [u64; 5]); 4] = [
+    let cases: [(&str, HarmonyConfig, ConstraintHandling, [u64; 5]); 4] = [
         (
             "classic",
             HarmonyConfig { variant: Variant::Classic, ..short.clone() },
-            Constraints::TimeScaling,
+            ConstraintHandling::TimeScaling,
             [0x3fe7748fdb48df1a, 0x4001434a332583fd, 0x4007ae08f977ceed, 0x3ffcbb0f47a5baf8, 0x3fec7327084a7655],
         ),
         (
             "gbest",
             HarmonyConfig { variant: Variant::GlobalBest, ..short.clone() },
-            Constraints::TimeScaling,
+            ConstraintHandling::TimeScaling,
             [0x3febcbae7cf469ea, 0x3ffd1b883ef5d4dd, 0x400a8f722d3ed316, 0x3ffd1b883ef5d4dd, 0x3febcbae7cf469ea],
         ),
         (
             "penalty",
             HarmonyConfig { lower: 0.1, upper: 5.0, ..short.clone() },
-            Constraints::Penalty { weight: 1000.0 },
+            ConstraintHandling::Penalty { weight: 1000.0 },
             [0x3fe8a64674cf98ac, 0x3fffeddb88697b76, 0x40093287c521a0e5, 0x3ffc3049d8a0ccb4, 0x3fec8163ef5cfcb5],
         ),
         (
             "hms1",
             HarmonyConfig { hms: 1, ..short.clone() },
-            Constraints::TimeScaling,
+            ConstraintHandling::TimeScaling,
             [0x3fe7494463b61c53, 0x400148bafe9afd40, 0x4007ad506b378817, 0x3ffcbd0b5c2572a4, 0x3fec621f839135cd],
         ),
     ];
@@ -91,7 +91,7 @@ fn position_limits_and_the_time_jerk_objective_are_bit_identical() {
         ),
     ];
     for (name, problem, want) in cases {
-        let r = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
+        let r = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default()).unwrap();
         assert_eq!(bits(&r.intervals), want.to_vec(), "{name}");
     }
 }

@@ -4,7 +4,7 @@
 mod common;
 
 use common::{dense_spline, dense_state, sampled_peaks};
-use hstraj::{harmony_search, Constraints, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
+use hstraj::{harmony_search, ConstraintHandling, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
 use proptest::prelude::*;
 
 fn problems() -> impl Strategy<Value = (Problem, Vec<f64>)> {
@@ -87,7 +87,7 @@ proptest! {
     #[test]
     fn every_search_result_is_feasible((problem, _h) in problems(), seed in 0u64..1000) {
         let config = HarmonyConfig { iterations: 1_000, seed, ..HarmonyConfig::default() };
-        let r = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
+        let r = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default()).unwrap();
         let mut evaluator = Evaluator::new(&problem);
         let (v, a, j) = evaluator.peaks(&problem, &r.intervals, &[]).limit_ratios(&problem);
         prop_assert!(v.max(a).max(j) <= 1.0 + 1e-12);

@@ -4,7 +4,7 @@ mod common;
 
 use hstraj::paper::{paper_problem, PAPER_HS_200K};
 use hstraj::{
-    harmony_search, harmony_search_runs, harmony_search_runs_from, Constraints, Control, ErrorKind, Evaluator,
+    harmony_search, harmony_search_runs, harmony_search_runs_from, ConstraintHandling, Control, ErrorKind, Evaluator,
     HarmonyConfig, HstrajError, Index, Problem, Termination, Variant,
 };
 
@@ -13,7 +13,7 @@ fn paper_problem_is_solved_feasibly_below_the_papers_time() {
     let problem = paper_problem();
     for seed in 0..3 {
         let config = HarmonyConfig { seed, ..HarmonyConfig::default() };
-        let result = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
+        let result = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default()).unwrap();
         let total: f64 = result.intervals.iter().sum();
         assert!(total < PAPER_HS_200K, "seed {seed}: {total}");
         assert!((total - result.score.total_time).abs() < 1e-12);
@@ -29,7 +29,7 @@ fn every_variant_returns_a_feasible_improving_run() {
     let problem = paper_problem();
     for variant in [Variant::Classic, Variant::Improved, Variant::GlobalBest] {
         let config = HarmonyConfig { variant, iterations: 20_000, ..HarmonyConfig::default() };
-        let r = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
+        let r = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default()).unwrap();
         assert!(r.history.windows(2).all(|w| w[1].1 <= w[0].1), "{variant:?}: history got worse");
         assert!(r.score.total_time < 9.0, "{variant:?}: {}", r.score.total_time);
     }
@@ -43,7 +43,7 @@ fn the_result_is_the_best_member_whatever_the_memory_size() {
     for variant in [Variant::Classic, Variant::Improved, Variant::GlobalBest] {
         for hms in [1, 2, 5] {
             let config = HarmonyConfig { variant, hms, iterations: 50_000, ..HarmonyConfig::default() };
-            let r = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
+            let r = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default()).unwrap();
             let total: f64 = r.intervals.iter().sum();
             assert!(
                 (total - r.score.total_time).abs() <= 1e-12 * total,
@@ -62,10 +62,10 @@ fn the_result_is_the_best_member_whatever_the_memory_size() {
 fn runs_are_independent_of_each_other() {
     let problem = paper_problem();
     let config = HarmonyConfig { iterations: 5_000, seed: 11, ..HarmonyConfig::default() };
-    let runs = harmony_search_runs(&problem, &config, Constraints::TimeScaling, 3, &Control::default()).unwrap();
+    let runs = harmony_search_runs(&problem, &config, ConstraintHandling::TimeScaling, 3, &Control::default()).unwrap();
     for (r, run) in runs.iter().enumerate() {
         let config = HarmonyConfig { seed: 11 + r as u64, ..config.clone() };
-        let alone = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap();
+        let alone = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default()).unwrap();
         assert_eq!(run, &alone, "run {r} differs from the same seed run alone");
     }
 }
@@ -75,7 +75,7 @@ fn a_stop_request_ends_the_run_with_its_best_point() {
     let problem = paper_problem();
     let control = Control::default();
     control.stop.store(true, std::sync::atomic::Ordering::Relaxed);
-    let r = harmony_search(&problem, &HarmonyConfig::default(), Constraints::TimeScaling, &control).unwrap();
+    let r = harmony_search(&problem, &HarmonyConfig::default(), ConstraintHandling::TimeScaling, &control).unwrap();
     assert_eq!(r.termination, Termination::Interrupted);
     // Stopped at the first poll, with a feasible best point of the initial memory.
     assert_eq!(r.iterations, 1024);
@@ -89,13 +89,13 @@ fn a_deadline_ends_the_run_as_a_time_limit() {
     let problem = paper_problem();
     let control = Control::with_deadline(Some(std::time::Instant::now()));
     let config = HarmonyConfig { iterations: 1 << 40, ..HarmonyConfig::default() };
-    let r = harmony_search(&problem, &config, Constraints::TimeScaling, &control).unwrap();
+    let r = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &control).unwrap();
     assert_eq!(r.termination, Termination::TimeLimit);
     assert_eq!(r.iterations, 1024);
     let full = harmony_search(
         &problem,
         &HarmonyConfig { iterations: 3000, ..config },
-        Constraints::TimeScaling,
+        ConstraintHandling::TimeScaling,
         &Control::default(),
     )
     .unwrap();
@@ -116,8 +116,9 @@ fn bad_settings_are_errors_naming_the_setting() {
         (HarmonyConfig { lower: 2.0, upper: 1.0, ..Default::default() }, "lower"),
     ];
     for (config, name) in cases {
-        let err =
-            harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()).unwrap_err().to_string();
+        let err = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default())
+            .unwrap_err()
+            .to_string();
         assert!(err.contains(name), "{err:?} should name {name}");
     }
 }
@@ -159,11 +160,11 @@ fn bad_problems_are_errors_naming_the_culprit() {
 fn a_start_in_the_memory_is_never_lost() {
     let problem = paper_problem();
     let long = HarmonyConfig { iterations: 200_000, seed: 0, ..HarmonyConfig::default() };
-    let good = harmony_search(&problem, &long, Constraints::TimeScaling, &Control::default()).unwrap();
+    let good = harmony_search(&problem, &long, ConstraintHandling::TimeScaling, &Control::default()).unwrap();
     let start: Vec<f64> = good.intervals.clone();
     let short = HarmonyConfig { iterations: 500, seed: 9, ..HarmonyConfig::default() };
     let control = Control::default();
-    for constraints in [Constraints::TimeScaling, Constraints::Penalty { weight: 1000.0 }] {
+    for constraints in [ConstraintHandling::TimeScaling, ConstraintHandling::Penalty { weight: 1000.0 }] {
         // The penalty's variables are seconds: its bounds must hold the start's intervals.
         let (lower, upper) = constraints.default_bounds();
         let short = HarmonyConfig { lower, upper, ..short.clone() };
@@ -180,8 +181,9 @@ fn a_start_in_the_memory_is_never_lost() {
         }
     }
     for bad in [vec![1.0; 4], vec![1.0, 1.0, -1.0, 1.0, 1.0]] {
-        let err = harmony_search_runs_from(&problem, &short, Constraints::TimeScaling, 1, &control, &[bad], false)
-            .unwrap_err();
+        let err =
+            harmony_search_runs_from(&problem, &short, ConstraintHandling::TimeScaling, 1, &control, &[bad], false)
+                .unwrap_err();
         assert_eq!(err.quantity(), Some("starts"), "{err}");
     }
 }

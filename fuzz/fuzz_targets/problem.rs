@@ -5,7 +5,7 @@
 #![no_main]
 
 use hstraj::nlp::{constraint_count, NlpEvaluator};
-use hstraj::{harmony_search, Constraints, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
+use hstraj::{harmony_search, ConstraintHandling, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
 use libfuzzer_sys::fuzz_target;
 
 struct Bytes<'a>(&'a [u8]);
@@ -73,7 +73,7 @@ fuzz_target!(|data: &[u8]| {
         seed: bytes.byte() as u64,
         ..HarmonyConfig::default()
     };
-    if let Ok(result) = harmony_search(&problem, &config, Constraints::TimeScaling, &Control::default()) {
+    if let Ok(result) = harmony_search(&problem, &config, ConstraintHandling::TimeScaling, &Control::default()) {
         assert!(result.intervals.iter().all(|h| h.is_finite() && *h > 0.0), "bad intervals {:?}", result.intervals);
     }
 });

@@ -1,6 +1,6 @@
 //! `hstraj.HarmonyConfig`: the Harmony Search settings as one frozen, validated object. Types
 //! are checked here (with errors naming the setting), every value rule in the core
-//! (`HarmonyConfig::validate`, `Constraints::from_name`).
+//! (`HarmonyConfig::validate`, `ConstraintHandling::from_name`).
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
@@ -8,7 +8,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 use super::errors::{to_py, wrong_type};
 use crate::error::HstrajError;
 use crate::harmony::{check_runs, HarmonyConfig, Variant};
-use crate::search::Constraints;
+use crate::search::ConstraintHandling;
 
 /// A count: an int (not a bool), within `0 .. 2^64`, else the core's range error.
 fn count(quantity: &'static str, value: &Bound<'_, PyAny>) -> PyResult<u64> {
@@ -39,7 +39,7 @@ fn text(quantity: &'static str, value: &Bound<'_, PyAny>) -> PyResult<String> {
 #[derive(Clone, PartialEq)]
 pub struct PyHarmonyConfig {
     pub(crate) core: HarmonyConfig,
-    pub(crate) constraints: Constraints,
+    pub(crate) constraints: ConstraintHandling,
     pub(crate) runs: usize,
 }
 
@@ -125,7 +125,7 @@ impl PyHarmonyConfig {
             None => "scaling".to_string(),
         };
         let weight = penalty_weight.map(|v| real("penalty_weight", v)).transpose()?;
-        let constraints = Constraints::from_name(&name, weight).map_err(to_py)?;
+        let constraints = ConstraintHandling::from_name(&name, weight).map_err(to_py)?;
         (core.lower, core.upper) = constraints.default_bounds();
         if let Some(b) = bounds {
             let items: Vec<Bound<'_, PyAny>> = match b.try_iter() {
@@ -191,8 +191,8 @@ impl PyHarmonyConfig {
     #[getter]
     fn penalty_weight(&self) -> Option<f64> {
         match self.constraints {
-            Constraints::Penalty { weight } => Some(weight),
-            Constraints::TimeScaling => None,
+            ConstraintHandling::Penalty { weight } => Some(weight),
+            ConstraintHandling::TimeScaling => None,
         }
     }
     #[getter]
@@ -259,8 +259,8 @@ impl PyHarmonyConfig {
     fn __repr__(&self) -> String {
         let c = &self.core;
         let penalty = match self.constraints {
-            Constraints::Penalty { weight } => format!(", penalty_weight={weight:?}"),
-            Constraints::TimeScaling => String::new(),
+            ConstraintHandling::Penalty { weight } => format!(", penalty_weight={weight:?}"),
+            ConstraintHandling::TimeScaling => String::new(),
         };
         format!(
             "HarmonyConfig(iterations={}, seed={}, hms={}, hmcr={:?}, par={:?}, par_final={:?}, bw={:?}, \
