@@ -1,0 +1,133 @@
+"""The strategies of `solve` (`_strategies`) driven by fake back ends that return scripted
+results: infeasible, stopped, feasible at chosen durations. They test the composition (which
+fallback runs, which point is kept, whose verdict and counts are reported) with no solver
+time; the back ends themselves are tested against independent computation elsewhere."""
+
+import numpy as np
+import pytest
+
+import hstraj
+from hstraj import _strategies
+from hstraj._result import Result, Status
+
+
+def limited():
+    """The paper's problem with position limits 1 degree outside the via-points' range: its
+    naive start is 0.06 rad outside between knots (a scripted infeasible point)."""
+    base = hstraj.paper_problem()
+    lo, hi = base.waypoints.min(axis=0) - 1.0, base.waypoints.max(axis=0) + 1.0
+    return hstraj.Problem(
+        base.waypoints, base.max_velocity, base.max_acceleration, base.max_jerk, min_position=lo, max_position=hi
+    )
+
+
+def scripted(problem, x, method="sqp", status=Status.CONVERGED, nit=3, message="scripted"):
+    return Result(problem, np.asarray(x, dtype=float), method=method, status=status, message=message, nit=nit, nfev=nit)
+
+
+class Calls:
+    """A fake back end: returns its scripted results in turn and records its calls."""
+
+    def __init__(self, *results):
+        self.results, self.calls = list(results), []
+
+    def __call__(self, *args, **kwargs):
+        self.calls.append((args, kwargs))
+        return self.results.pop(0)
+
+
+@pytest.fixture
+def problem():
+    return limited()
+
+
+@pytest.fixture
+def feasible(problem):
+    """A feasible motion (the default's optimum) and a slower feasible one."""
+    best = hstraj.solve(problem)
+    slower = best.x.copy()
+    slower[: problem.n_intervals] *= 1.5
+    return best.x, slower
+
+
+def test_the_guard_passes_a_feasible_converged_result_untouched(problem, feasible, monkeypatch):
+    sqp = Calls()
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    result = scripted(problem, feasible[0], method="ipopt")
+    assert _strategies.within_position_limits(problem, result) is result and not sqp.calls
+
+
+def test_the_guard_stops_at_the_first_feasible_fallback(problem, feasible, monkeypatch):
+    outside = scripted(problem, problem.naive_start(), method="ipopt")
+    assert not outside.feasible and outside.status == Status.INFEASIBLE
+    sqp = Calls(scripted(problem, feasible[1], nit=5))  # SLSQP from the result: feasible
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    monkeypatch.setattr(_strategies, "search_and_polish", Calls())  # never reached
+    guarded = _strategies.within_position_limits(problem, outside)
+    assert len(sqp.calls) == 1 and np.array_equal(sqp.calls[0][0][1], outside.x)
+    assert guarded.feasible and np.array_equal(guarded.x, feasible[1])
+    assert guarded.method == "ipopt" and guarded.nit == outside.nit + 5
+    assert guarded.settings["position_limit_fallback"] == "SLSQP from the result"
+    assert "after ipopt violated a position limit" in guarded.message
+
+
+def test_where_every_fallback_fails_the_guard_returns_the_least_violating(problem, monkeypatch):
+    # Three infeasible candidates besides the result: the core's order keeps the nearest to
+    # feasible, not the shortest.
+    z = problem.naive_start()
+    shapes = [np.r_[z[:1] * f, z[1:]] for f in (1.0, 3.0, 0.3, 1.2)]
+    candidates = [scripted(problem, s, status=Status.STOPPED) for s in shapes]
+    violations = [c.evaluation.max_violation for c in candidates]
+    assert all(v > hstraj.FEASIBILITY_TOLERANCE for v in violations)
+    sqp = Calls(candidates[1], candidates[2])
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    monkeypatch.setattr(_strategies, "search_and_polish", Calls(scripted(problem, shapes[3], method="hybrid")))
+    guarded = _strategies.within_position_limits(problem, candidates[0])
+    assert len(sqp.calls) == 2  # both SLSQP fallbacks, then the search
+    # The search's point (violation 0.057) is the nearest to feasible; SLSQP's second point
+    # is the shortest motion (9.58 s) and the farthest outside (0.21).
+    assert int(np.argmin(violations)) == 3 and int(np.argmin([c.total_time for c in candidates])) == 2
+    assert np.array_equal(guarded.x, shapes[3]) and not guarded.feasible
+    assert guarded.settings["position_limit_fallback"] == "Harmony Search then SLSQP"
+
+
+def test_a_feasible_result_that_stopped_short_gets_the_fallbacks_until_one_converges(problem, feasible, monkeypatch):
+    stopped = scripted(problem, feasible[1], status=Status.STOPPED)
+    sqp = Calls(
+        scripted(problem, feasible[1], status=Status.STOPPED),  # from the result: stalls again
+        scripted(problem, feasible[0]),  # from the naive start: converges, faster
+    )
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    guarded = _strategies.within_position_limits(problem, stopped)
+    assert len(sqp.calls) == 2 and np.array_equal(guarded.x, feasible[0])
+    assert "stopped short" in guarded.message and guarded.success
+
+
+def test_search_and_polish_keeps_the_better_point_and_reports_the_polish(feasible, monkeypatch):
+    problem = hstraj.paper_problem()
+    best = hstraj.solve(problem).x
+    slower = best.copy()
+    slower *= 1.2
+    searched = scripted(problem, slower, method="hs", status=Status.COMPLETED, nit=1000)
+    # A polish that ends worse than the search's point (stopped): the search's point is
+    # kept, the verdict is the polish's, the counts are both.
+    worse = scripted(problem, slower * 1.1, status=Status.STOPPED, nit=1000 + 7)
+    monkeypatch.setattr(_strategies, "harmony_search", Calls(searched))
+    monkeypatch.setattr(_strategies, "solve_sqp", Calls(worse))
+    r = _strategies.search_and_polish(problem, hstraj.HarmonyConfig(), None, False)
+    assert np.array_equal(r.x, slower) and r.method == "hybrid"
+    assert r.status == Status.STOPPED and r.nit == 1007 and r.settings["sqp_iterations"] == 7
+
+
+def test_the_small_portfolio_keeps_the_better_of_its_two_starts(monkeypatch):
+    problem = hstraj.paper_problem()
+    best = hstraj.solve(problem).x
+    direct = scripted(problem, best * 1.3, nit=4)
+    searched = scripted(problem, best * 1.2, method="hs", status=Status.COMPLETED, nit=10_000)
+    polished = scripted(problem, best, nit=10_000 + 6)
+    sqp = Calls(direct, polished)
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    monkeypatch.setattr(_strategies, "harmony_search", Calls(searched))
+    r = _strategies.auto_small(problem)
+    assert np.array_equal(r.x, best) and r.method == "auto" and r.nit == 4 + 10_006
+    assert np.array_equal(sqp.calls[1][0][1], searched.x)  # the polish starts at the search's point
