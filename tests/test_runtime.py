@@ -13,12 +13,35 @@ import pytest
 
 import hstraj
 
-LONG_SOLVE = textwrap.dedent(
+#: A progress bar for a child's search that prints "started" at its first update, which the
+#: core's waiting thread makes once the search has done iterations: the parent then knows the
+#: search is running, with no guess at how long that takes (tqdm itself is replaced).
+STARTED_BAR = textwrap.dedent(
+    """
+    import tqdm.auto
+
+    class StartedBar:
+        def __init__(self, *args, **kwargs):
+            self.n, self.total, self.told = 0, kwargs.get("total"), False
+
+        def update(self, count):
+            self.n += count
+            if self.n > 0 and not self.told:
+                print("started", flush=True)
+                self.told = True
+
+        def close(self):
+            pass
+
+    tqdm.auto.tqdm = StartedBar
+    """
+)
+
+LONG_SOLVE = STARTED_BAR + textwrap.dedent(
     """
     import sys, hstraj
-    print("started", flush=True)
     try:
-        hstraj.solve(hstraj.paper_problem(), method="hs", iterations=10**11, runs={runs})
+        hstraj.solve(hstraj.paper_problem(), method="hs", iterations=10**11, runs={runs}, progress=True)
     except KeyboardInterrupt as err:
         r = err.result
         print("interrupted", r.status, r.feasible, r.total_time, r.nit < 10**11, flush=True)
@@ -43,7 +66,7 @@ def interrupted_output(code: str, delay: float):
 
 @pytest.mark.parametrize("runs", [1, 2])
 def test_ctrl_c_stops_a_long_solve(runs):
-    out, err = interrupted_output(LONG_SOLVE.format(runs=runs), 0.3)  # inside the Rust loop by then
+    out, err = interrupted_output(LONG_SOLVE.format(runs=runs), 0.0)  # "started" from inside the loop
     # The exception carries the best point found: feasible, and better than the paper's.
     words = out.split()
     assert words[:3] == ["interrupted", "interrupted", "True"], out
@@ -207,12 +230,11 @@ def test_ctrl_c_in_the_free_knot_continuation_gives_a_motion_of_the_callers_prob
 
 
 def test_ctrl_c_in_the_hybrids_search_with_free_knots_gives_a_motion_of_the_callers_problem():
-    code = FREE_KNOT_SOLVE.replace('method="ipopt"', 'method="hybrid", iterations=10**11')
-    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert child.stdout.readline().strip() == "started"
-    time.sleep(0.5)  # inside the Harmony Search of the spline without free knots
-    child.send_signal(signal.SIGINT)
-    out, err = child.communicate(timeout=60)
+    # "started" comes from inside the Harmony Search of the spline without free knots.
+    code = STARTED_BAR + FREE_KNOT_SOLVE.replace('print("started", flush=True)\n', "").replace(
+        'method="ipopt"', 'method="hybrid", iterations=10**11, progress=True'
+    )
+    out, err = interrupted_output(code, 0.0)
     assert out.split() == ["interrupted", "interrupted", "True", "True", "True"], (out, err[-500:])
 
 
