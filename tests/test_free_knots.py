@@ -190,3 +190,23 @@ def test_harmony_search_with_free_knots_starts_from_the_papers_spline(free_knots
     # Ctrl-C and time limits reach both searches: a time limit ends with a motion of p.
     limited = hstraj.solve(p, method="hs", iterations=10**11, time_limit=0.2)
     assert limited.status == "time_limit" and limited.problem == p and limited.feasible
+
+
+def test_problem_insert_knots_is_a_warm_start_for_more_knots_and_refuses_other_targets():
+    p = hstraj.paper_problem()
+    r = hstraj.solve(p)
+    target = p.with_free_knots([0, 2, 1])
+    z = p.insert_knots(r.intervals, None, target, rule="first")
+    assert z.shape == (target.n_variables,)
+    assert z[: target.n_intervals].sum() == pytest.approx(r.total_time, rel=1e-14)
+    started = hstraj.solve(target, method="sqp", x0=z)
+    assert started.total_time <= r.total_time * (1 + 1e-12)
+    with pytest.raises(hstraj.ArgumentTypeError, match="target must be an hstraj.Problem"):
+        p.insert_knots(r.intervals, None, "target")
+    with pytest.raises(hstraj.InvalidArgumentError, match="rule must be one of"):
+        p.insert_knots(r.intervals, None, target, rule="middle")
+    with pytest.raises(hstraj.InvalidArgumentError, match="at least as many free knots") as err:
+        target.insert_knots(z[: target.n_intervals], z[target.n_intervals :].reshape(3, 6), p)
+    assert err.value.quantity == "target"
+    with pytest.raises(hstraj.InvalidArgumentError, match="same via-points"):
+        p.insert_knots(r.intervals, None, hstraj.Problem(p.waypoints[::-1], 100, 100, 100, free_knots=1))

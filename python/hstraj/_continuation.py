@@ -31,9 +31,9 @@ def insert_knots(result: Result, target: Problem, rule: str = "longest") -> np.n
     """A decision vector of `target` (the same via-points with more free knots in some
     via-intervals) describing the same motion as `result`: each new knot splits the
     sub-interval `rule` picks (one of `INSERTIONS`) of its via-interval at its middle, at
-    the position of the motion there. The core's (`rust/knots.rs`), which owns the knot
-    layout."""
-    return result.problem._core.insert_knots(result.intervals, result.free_positions, target._core, rule)
+    the position of the motion there (`Problem.insert_knots`: the core's, `rust/knots.rs`,
+    which owns the knot layout)."""
+    return result.problem.insert_knots(result.intervals, result.free_positions, target, rule)
 
 
 def levels(counts: Sequence[int]) -> List[List[int]]:

@@ -250,6 +250,17 @@ class Problem:
         """The spline motion with these interval times (and free positions)."""
         return Trajectory(self, self._intervals(intervals), free_positions)
 
+    def insert_knots(self, intervals, free_positions, target: "Problem", rule: str = "longest") -> np.ndarray:
+        """The decision vector of `target` (the same via-points with at least as many free
+        knots per interval) describing this problem's motion at `intervals` and
+        `free_positions` (None for the defaults): each knot `target` has more splits the
+        sub-interval `rule` picks of its via-interval ("longest", "first" or "last"), at the
+        middle, at the motion's position there. The same motion, so as feasible and as fast:
+        a start for `target`'s local solvers (`solve(target, method="sqp", x0=...)`)."""
+        if not isinstance(target, Problem):
+            raise wrong_type(f"target must be an hstraj.Problem, got {type(target).__name__}", "target")
+        return self._core.insert_knots(self._intervals(intervals), self._free(free_positions), target._core, rule)
+
     def naive_start(self) -> np.ndarray:
         """Equal intervals scaled to the smallest feasible duration, with the default free
         positions: the decision vector every local method starts from by default."""
