@@ -65,7 +65,7 @@ def test_every_method_returns_the_panda_motion_within_its_limits(method):
 
 def test_the_default_keeps_a_whole_body_robot_within_its_limits():
     # The default's SLSQP stalled outside the limits here (9.52 s, infeasible) and IPOPT
-    # holds them at the knots only; the guard's last fallback, Harmony Search then SLSQP,
+    # held them at the knots only; the guard's last fallback, Harmony Search then SLSQP,
     # found a motion within them (40.31 s). With one BLAS thread for every solve, the
     # default's own SLSQP converges within them (38.78 s, as "hybrid"): which path gets
     # there depends on rounding, that one does is the promise.
@@ -76,14 +76,23 @@ def test_the_default_keeps_a_whole_body_robot_within_its_limits():
     assert_respects_limits_densely(r)
 
 
-def test_ipopt_never_reports_converged_outside_a_limit():
-    # IPOPT's "Solve_Succeeded" with position limits held at the knots only, 0.1 rad outside
-    # between them.
+def test_a_converged_status_outside_a_limit_becomes_infeasible():
+    # A local solver's "converged" at a point outside a position limit (the naive start,
+    # 0.07 outside between knots) is never a success.
     p = panda()
-    r = solve_ipopt(p, p.naive_start())
-    assert not r.feasible
+    r = Result(p, p.naive_start(), method="ipopt", status="converged", message="IPOPT: Solve_Succeeded")
+    assert not r.feasible and r.maxcv > 0.05
     assert r.status == Status.INFEASIBLE and not r.success
     assert "violates a limit" in r.message and "Solve_Succeeded" in r.message
+
+
+def test_ipopt_holds_the_position_limits_between_knots_to_its_tolerance():
+    # On the core's certificates IPOPT reaches the Panda optimum from the naive start, within
+    # 1e-8 of the limits between knots (it held them at the knots only and ended 0.1 rad
+    # outside); what is left beyond the package's 1e-9 is the guard's (its SLSQP polish).
+    p = panda()
+    r = solve_ipopt(p, p.naive_start())
+    assert r.maxcv < 1e-8 and r.total_time <= 9.375, r.message
 
 
 def test_a_feasible_converged_point_keeps_its_status():
@@ -94,14 +103,14 @@ def test_a_feasible_converged_point_keeps_its_status():
 
 def test_infeasible_candidates_rank_by_their_violation():
     p = panda()
-    outside = solve_ipopt(p, p.naive_start())  # outside a position limit between knots
-    assert 0 < outside.maxcv < 0.2
+    outside = Result(p, p.naive_start(), method="sqp", status="stopped")  # 0.07 outside between knots
+    assert 0.05 < outside.maxcv < 0.2
     # The same shape 10% faster: shorter, and further outside (its jerk 37% over the limit).
-    faster = Result(p, outside.x * 0.9, method="ipopt", status="stopped")
+    faster = Result(p, outside.x * 0.9, method="sqp", status="stopped")
     assert faster.total_time < outside.total_time and faster.maxcv > outside.maxcv
     assert best_of([faster, outside]) is outside
     # The same shape 3x slower: the same position overshoot, so the shorter of the two wins.
-    slower = Result(p, outside.x * 3, method="ipopt", status="stopped")
+    slower = Result(p, outside.x * 3, method="sqp", status="stopped")
     assert slower.maxcv == pytest.approx(outside.maxcv, rel=1e-9)
     assert best_of([slower, outside]) is outside
     # Any feasible motion beats every infeasible one, however long.
