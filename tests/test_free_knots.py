@@ -205,6 +205,8 @@ def test_problem_insert_knots_is_a_warm_start_for_more_knots_and_refuses_other_t
         p.insert_knots(r.intervals, None, "target")
     with pytest.raises(hstraj.InvalidArgumentError, match="rule must be one of"):
         p.insert_knots(r.intervals, None, target, rule="middle")
+    with pytest.raises(hstraj.ArgumentTypeError, match="rule must be a str"):
+        p.insert_knots(r.intervals, None, target, rule=3)
     with pytest.raises(hstraj.InvalidArgumentError, match="at least as many free knots") as err:
         target.insert_knots(z[: target.n_intervals], z[target.n_intervals :].reshape(3, 6), p)
     assert err.value.quantity == "target"

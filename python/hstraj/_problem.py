@@ -259,6 +259,8 @@ class Problem:
         a start for `target`'s local solvers (`solve(target, method="sqp", x0=...)`)."""
         if not isinstance(target, Problem):
             raise wrong_type(f"target must be an hstraj.Problem, got {type(target).__name__}", "target")
+        if not isinstance(rule, str):
+            raise wrong_type(f"rule must be a str ('longest', 'first' or 'last'), got {shown(rule)}", "rule")
         return self._core.insert_knots(self._intervals(intervals), self._free(free_positions), target._core, rule)
 
     def naive_start(self) -> np.ndarray:
