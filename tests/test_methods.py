@@ -170,8 +170,8 @@ def _one_degree_outside():
 def test_tight_position_limits_give_a_feasible_result_whatever_the_local_solver():
     # Limits 1 deg outside the via-points' range. IPOPT solves the core's formulation, whose
     # certificates hold the limits between knots (on casadi's own model, which held them at
-    # the knots only, it ended 0.1 deg outside), and reaches the default's optimum (1e-6 s
-    # below it: SLSQP, the default's local solver here, stops that far short); an
+    # the knots only, it ended 0.1 deg outside), and reaches the default's optimum (SLSQP's
+    # here, 1.1e-8 above IPOPT's); an
     # SLSQP polish from Harmony Search's point has stopped early (SciPy 1.13). Every method
     # but the pure search returns a feasible motion.
     p = _one_degree_outside()
@@ -179,7 +179,7 @@ def test_tight_position_limits_give_a_feasible_result_whatever_the_local_solver(
     assert raw.feasible and raw.success, raw.message
     assert_respects_limits_densely(raw)
     default = hstraj.solve(p).total_time
-    assert default - 2e-6 < raw.total_time < default + 1e-9
+    assert default - 1e-7 < raw.total_time < default + 1e-9
     for method in ("auto", "sqp", "ipopt", "hybrid"):
         r = hstraj.solve(p, method=method)
         assert r.feasible, (method, r.evaluation.max_violation, r.message)

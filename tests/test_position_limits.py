@@ -86,13 +86,15 @@ def test_a_converged_status_outside_a_limit_becomes_infeasible():
     assert "violates a limit" in r.message and "Solve_Succeeded" in r.message
 
 
-def test_ipopt_holds_the_position_limits_between_knots_to_its_tolerance():
-    # On the core's certificates IPOPT reaches the Panda optimum from the naive start, within
-    # 1e-8 of the limits between knots (it held them at the knots only and ended 0.1 rad
-    # outside); what is left beyond the package's 1e-9 is the guard's (its SLSQP polish).
+def test_ipopt_holds_the_position_limits_between_knots():
+    # On the core's certificates, at its constraint tolerance for position limits, IPOPT
+    # reaches the Panda optimum from the naive start within the limits between knots (it
+    # held them at the knots only and ended 0.1 rad outside; at its general tolerance it
+    # ended 6.8e-9 outside, beyond the package's 1e-9).
     p = panda()
     r = solve_ipopt(p, p.naive_start())
-    assert r.maxcv < 1e-8 and r.total_time <= 9.375, r.message
+    assert r.feasible and r.success and r.total_time <= 9.375, r.message
+    assert_respects_limits_densely(r)
 
 
 def test_a_feasible_converged_point_keeps_its_status():

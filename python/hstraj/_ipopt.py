@@ -42,6 +42,12 @@ COMPLEMENTARITY_TOL = 1e-11
 #: the next level: with the tolerances above the portfolio missed the best known optimum of
 #: one random problem by 2.7e-3, at 1e-12 on none (BENCHMARKS.md). They take 1e-12.
 FREE_KNOT_TOL = 1e-12
+#: With position limits the constraints' tolerance is what the end point may lie outside
+#: them (the time scaling fixes the kinematic limits, not the positions): at `TOL` IPOPT
+#: ended the Panda problem of tests/test_position_limits.py 6.8e-9 outside between knots,
+#: beyond the package's 1e-9 (so the guard had to polish it), at 1e-12 6.7e-11 outside, for
+#: three more iterations (116 against 119), the same 9.3743 s.
+POSITION_LIMIT_CONSTRAINT_TOL = 1e-12
 #: Without free knots the start (equal intervals scaled to feasibility, or the caller's x0
 #: scaled so) is feasible, so the barrier can start small and the start need not be pushed
 #: off its bounds: at 256 via-points x 7 joints 25 iterations instead of 113 (1.5 s instead of
@@ -281,6 +287,7 @@ class IpoptSolver:
         self._interrupted = [False]
         self._stop_request = _stop_request(self.model.x.numel(), self.model.g.numel(), 1, self._interrupted)
         tol, complementarity = (FREE_KNOT_TOL, FREE_KNOT_TOL) if problem.n_free else (TOL, COMPLEMENTARITY_TOL)
+        constraint_tol = POSITION_LIMIT_CONSTRAINT_TOL if problem.min_position is not None else tol
         self.solver = ca.nlpsol(
             "hstraj",
             "ipopt",
@@ -292,7 +299,7 @@ class IpoptSolver:
                 "ipopt.tol": tol,
                 # IPOPT's default lets constraints be violated by 1e-4; the exact time scaling
                 # of the end point then costs that much time (1.5e-9 relative, measured).
-                "ipopt.constr_viol_tol": tol,
+                "ipopt.constr_viol_tol": min(tol, constraint_tol),
                 "ipopt.compl_inf_tol": complementarity,
                 "ipopt.max_iter": max_iterations,
                 "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
