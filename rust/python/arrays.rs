@@ -11,6 +11,29 @@ pub fn slice<'a>(name: &str, array: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&
     array.as_slice().map_err(|_| wrong_type(name, format!("{name} must be a contiguous 1-D float64 array")))
 }
 
+/// `array` as a slice of exactly `expected` values (`hint` says what they are), else the
+/// core's `WrongLength` naming `name`.
+pub fn sized<'a>(
+    name: &'static str,
+    array: &'a PyReadonlyArray1<'_, f64>,
+    expected: usize,
+    hint: &'static str,
+) -> PyResult<&'a [f64]> {
+    let values = slice(name, array)?;
+    if values.len() != expected {
+        return Err(super::errors::to_py(crate::error::HstrajError::WrongLength {
+            quantity: name,
+            expected,
+            hint,
+            got: values.len(),
+        }));
+    }
+    Ok(values)
+}
+
+/// What the binding's errors say a decision vector is.
+pub const DECISION_HINT: &str = " (the intervals, then the free positions)";
+
 fn freeze<T>(array: Bound<'_, T>) -> PyResult<Py<T>> {
     array.as_any().getattr("flags")?.setattr("writeable", false)?;
     Ok(array.unbind())

@@ -9,7 +9,7 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArr
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 
-use super::arrays::{matrix, slice, vector};
+use super::arrays::{matrix, sized, slice, vector, DECISION_HINT};
 use super::config::PyHarmonyConfig;
 use super::errors::{internal_error, to_py, wrong_type};
 use super::reduced::PyReducedNlp;
@@ -45,16 +45,8 @@ impl CoreProblem {
 
     /// A full decision vector `[intervals; free positions]` (`n_variables` long), checked.
     fn variables<'a>(&self, array: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
-        let z = slice("x", array)?;
+        let z = sized("x", array, self.problem.n_variables(), DECISION_HINT)?;
         let n = self.problem.n_intervals();
-        if z.len() != self.problem.n_variables() {
-            return Err(to_py(HstrajError::WrongLength {
-                quantity: "x",
-                expected: self.problem.n_variables(),
-                hint: " (the intervals, then the free positions)",
-                got: z.len(),
-            }));
-        }
         self.problem.check_intervals_named("x", &z[..n]).map_err(to_py)?;
         self.problem.check_free_positions(&z[n..]).map_err(to_py)?;
         Ok(z)
@@ -215,15 +207,7 @@ impl CoreProblem {
         z: PyReadonlyArray1<'py, f64>,
         floor: f64,
     ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
-        let z = slice("z", &z)?;
-        if z.len() != self.problem.n_variables() {
-            return Err(to_py(HstrajError::WrongLength {
-                quantity: "z",
-                expected: self.problem.n_variables(),
-                hint: " (the intervals, then the free positions)",
-                got: z.len(),
-            }));
-        }
+        let z = sized("z", &z, self.problem.n_variables(), DECISION_HINT)?;
         crate::error::check_finite("floor", crate::error::Index::None, floor).map_err(to_py)?;
         let rescaled = Evaluator::new(&self.problem).rescale_to_limits(&self.problem, z, floor);
         Ok(rescaled.map(|(z, _)| PyArray1::from_vec(py, z)))

@@ -9,9 +9,8 @@ use std::sync::Mutex;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
 
-use super::arrays::{matrix, slice, vector};
-use super::errors::{internal_error, to_py};
-use crate::error::HstrajError;
+use super::arrays::{matrix, sized, vector, DECISION_HINT};
+use super::errors::internal_error;
 use crate::nlp::{constraint_count, NlpEvaluator};
 use crate::problem::Problem;
 
@@ -30,16 +29,7 @@ impl PyReducedNlp {
     /// `z` as the decision vector `[h; free]`, its length checked (its values are SLSQP's
     /// iterates: whatever they are, the evaluation is defined, NaN in, NaN out).
     fn decision<'a>(&self, z: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
-        let values = slice("z", z)?;
-        if values.len() != self.problem.n_variables() {
-            return Err(to_py(HstrajError::WrongLength {
-                quantity: "z",
-                expected: self.problem.n_variables(),
-                hint: " (the intervals, then the free positions)",
-                got: values.len(),
-            }));
-        }
-        Ok(values)
+        sized("z", z, self.problem.n_variables(), DECISION_HINT)
     }
 
     fn with_evaluator<T>(&self, work: impl FnOnce(&mut NlpEvaluator) -> T) -> PyResult<T> {

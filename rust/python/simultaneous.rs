@@ -6,9 +6,8 @@
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
-use super::arrays::slice;
+use super::arrays::{sized, DECISION_HINT};
 use super::errors::to_py;
-use crate::error::HstrajError;
 use crate::simultaneous::SimultaneousNlp;
 
 #[pyclass(module = "hstraj._core", name = "SimultaneousModel", frozen)]
@@ -21,22 +20,8 @@ impl PySimultaneousModel {
         PySimultaneousModel { nlp }
     }
 
-    /// `array` as a slice of exactly `expected` values.
-    fn sized<'a>(
-        name: &'static str,
-        array: &'a PyReadonlyArray1<'_, f64>,
-        expected: usize,
-        hint: &'static str,
-    ) -> PyResult<&'a [f64]> {
-        let values = slice(name, array)?;
-        if values.len() != expected {
-            return Err(to_py(HstrajError::WrongLength { quantity: name, expected, hint, got: values.len() }));
-        }
-        Ok(values)
-    }
-
     fn point<'a>(&self, x: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
-        Self::sized("x", x, self.nlp.n_variables(), " (every variable of the simultaneous formulation)")
+        sized("x", x, self.nlp.n_variables(), " (every variable of the simultaneous formulation)")
     }
 }
 
@@ -97,7 +82,7 @@ impl PySimultaneousModel {
         py: Python<'py>,
         z: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
-        let z = Self::sized("z", &z, self.nlp.layout().n_decision(), " (the intervals, then the free positions)")?;
+        let z = sized("z", &z, self.nlp.layout().n_decision(), DECISION_HINT)?;
         if z.iter().any(|v| !v.is_finite()) || z[..self.nlp.layout().n_intervals].iter().any(|&h| h <= 0.0) {
             return Ok(None);
         }
@@ -142,7 +127,7 @@ impl PySimultaneousModel {
         multipliers: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = self.point(&x)?;
-        let multipliers = Self::sized("multipliers", &multipliers, self.nlp.n_constraints(), " (one per constraint)")?;
+        let multipliers = sized("multipliers", &multipliers, self.nlp.n_constraints(), " (one per constraint)")?;
         let mut out = vec![0.0; self.nlp.hessian_structure().0.len()];
         self.nlp.hessian_values(x, objective_factor, multipliers, &mut out);
         Ok(PyArray1::from_vec(py, out))
