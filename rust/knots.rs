@@ -56,14 +56,19 @@ impl Insertion {
     }
 }
 
-/// Knot indices `(first, last)` between which the free knots of via-interval `interval` lie:
-/// from its via-point (the extra knot for the first interval) to the next (the extra knot
-/// for the last).
-fn allowed_span(kinds: &[Option<KnotKind>], interval: usize) -> (usize, usize) {
-    let vias: Vec<usize> =
-        kinds.iter().enumerate().filter_map(|(k, kind)| matches!(kind, Some(KnotKind::Via(_))).then_some(k)).collect();
+/// A knot of the target: one of the source's (its index), or the `row`-th inserted.
+#[derive(Debug, Clone, Copy)]
+enum Knot {
+    Source(usize),
+    Inserted(usize),
+}
+
+/// From the knot index of each via-point (`vias`), the span `(first, last)` of
+/// knots between which the free knots of via-interval `interval` lie: from its via-point
+/// (the extra knot for the first interval) to the next (the extra knot for the last).
+fn allowed_span(vias: &[usize], n_knots: usize, interval: usize) -> (usize, usize) {
     let first = if interval > 0 { vias[interval] } else { 1 };
-    let last = if interval + 1 < vias.len() - 1 { vias[interval + 1] } else { kinds.len() - 2 };
+    let last = if interval + 1 < vias.len() - 1 { vias[interval + 1] } else { n_knots - 2 };
     (first, last)
 }
 
@@ -92,37 +97,55 @@ pub fn insert_knots(
     }
     let trajectory = Trajectory::new(source, intervals, free)?;
     let nj = source.n_joints();
-    let mut times = trajectory.knot_times().to_vec();
-    let mut positions: Vec<Vec<f64>> = trajectory.knot_positions().chunks(nj).map(<[f64]>::to_vec).collect();
-    // `None` marks an inserted knot (a free knot of the target, numbered by the layout).
-    let mut kinds: Vec<Option<KnotKind>> = source.knot_kinds().iter().copied().map(Some).collect();
+    let (times, positions) = (trajectory.knot_times(), trajectory.knot_positions());
+    let kinds = source.knot_kinds();
+    let vias: Vec<usize> =
+        kinds.iter().enumerate().filter_map(|(k, kind)| matches!(kind, KnotKind::Via(_)).then_some(k)).collect();
     let mut states = vec![JointState::default(); nj];
-    // Right to left, so that inserting does not move the knots still to be found.
-    for interval in (0..want.len()).rev() {
+    // Each via-interval on its own: a new knot splits a sub-interval of its own via-interval
+    // only, so the other knots neither move nor matter to it. (Inserting into one vector of
+    // every knot made the work grow with the square of the whole path: 0.34 s for 24,000
+    // knots, and minutes for the largest targets `Problem` accepts.) Consecutive spans share
+    // their via-point, kept once.
+    let mut out_times = vec![times[0]];
+    let mut out_knots = vec![Knot::Source(0)];
+    let mut inserted: Vec<f64> = Vec::new();
+    for interval in 0..want.len() {
+        let (first, last) = allowed_span(&vias, kinds.len(), interval);
+        let mut local_times = times[first..=last].to_vec();
+        let mut local_knots: Vec<Knot> = (first..=last).map(Knot::Source).collect();
         for _ in have[interval]..want[interval] {
-            let (first, last) = allowed_span(&kinds, interval);
-            let k = rule.choose(&times, first, last);
-            let t = 0.5 * (times[k] + times[k + 1]);
+            let k = rule.choose(&local_times, 0, local_times.len() - 1);
+            let t = 0.5 * (local_times[k] + local_times[k + 1]);
             trajectory.at_time(t, &mut states)?;
-            times.insert(k + 1, t);
-            positions.insert(k + 1, states.iter().map(|s| s.position).collect());
-            kinds.insert(k + 1, None);
+            local_times.insert(k + 1, t);
+            local_knots.insert(k + 1, Knot::Inserted(inserted.len() / nj));
+            inserted.extend(states.iter().map(|s| s.position));
         }
+        let skip = usize::from(interval > 0);
+        out_times.extend_from_slice(&local_times[skip..]);
+        out_knots.extend_from_slice(&local_knots[skip..]);
     }
-    let layout_agrees = kinds.len() == target.knot_kinds().len()
-        && kinds.iter().zip(target.knot_kinds()).all(|(mine, theirs)| match (mine, theirs) {
-            (None, KnotKind::Free(_)) => true,
-            (Some(KnotKind::Free(_)), KnotKind::Free(_)) => true,
-            (Some(a), b) => a == b,
-            (None, _) => false,
+    let end = kinds.len() - 1;
+    out_times.push(times[end]);
+    out_knots.push(Knot::Source(end));
+    let layout_agrees = out_knots.len() == target.knot_kinds().len()
+        && out_knots.iter().zip(target.knot_kinds()).all(|(mine, theirs)| match (mine, theirs) {
+            (Knot::Inserted(_), KnotKind::Free(_)) => true,
+            (Knot::Source(k), KnotKind::Free(_)) => matches!(kinds[*k], KnotKind::Free(_)),
+            (Knot::Source(k), kind) => kinds[*k] == *kind,
+            (Knot::Inserted(_), _) => false,
         });
     if !layout_agrees {
         return Err(mismatch("its knots do not lay out as the motion's with the new ones inserted (a bug)"));
     }
-    let mut out: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-    for (kind, row) in target.knot_kinds().iter().zip(&positions) {
+    let mut out: Vec<f64> = out_times.windows(2).map(|w| w[1] - w[0]).collect();
+    for (kind, knot) in target.knot_kinds().iter().zip(&out_knots) {
         if matches!(kind, KnotKind::Free(_)) {
-            out.extend_from_slice(row);
+            out.extend_from_slice(match *knot {
+                Knot::Source(k) => &positions[k * nj..(k + 1) * nj],
+                Knot::Inserted(row) => &inserted[row * nj..(row + 1) * nj],
+            });
         }
     }
     target.check_intervals(&out[..target.n_intervals()])?;
