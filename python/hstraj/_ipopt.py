@@ -325,7 +325,7 @@ class IpoptSolver:
             raise NumericalRangeError("x0: the spline at this start is not finite", quantity="x0")
         floor = INTERVAL_FLOOR * float(np.mean(z0[:nh]))
         lbx, ubx = model.bounds(floor)
-        start[:nh] = np.maximum(start[:nh], lbx[:nh])
+        start[:nh] = np.maximum(start[:nh], floor)
         unit = float(problem._core.objective(z0))
         # The handler sets the flag the iteration callback reads.
         with _interrupts(self._interrupted):

@@ -244,7 +244,8 @@ def _dispatch(problem: Problem, method, *, config, given: Dict[str, Any], time_l
     progress = as_flag("progress", progress)
     given = {name: value for name, value in given.items() if value is not None}
     extra = {"config": config, "time_limit": time_limit, "progress": progress or None, "x0": x0}
-    check_options(method, [*given, *(name for name, value in extra.items() if value is not None)])
+    keywords = [*given, *(name for name, value in extra.items() if value is not None)]
+    check_options(method, keywords)
     settings = None
     if "config" in METHODS[method].keywords:
         if config is None:
@@ -253,5 +254,5 @@ def _dispatch(problem: Problem, method, *, config, given: Dict[str, Any], time_l
             settings = config.replace(**given) if given else config
         else:
             raise wrong_type(f"config must be an hstraj.HarmonyConfig, got {type(config).__name__}", "config")
-    wants_search = bool(given) or config is not None or time_limit is not None or bool(progress)
+    wants_search = any(name in SEARCH_KEYWORDS for name in keywords)
     return METHODS[method].run(problem, Plan(settings, time_limit, bool(progress), x0, wants_search))
