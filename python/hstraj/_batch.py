@@ -8,8 +8,11 @@ import contextlib
 import inspect
 import multiprocessing
 import os
+import pickle
+import tempfile
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+import uuid
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Union, cast
 
@@ -42,6 +45,36 @@ def _solve_batch(problems: Sequence[Problem], options: Dict[str, Any]) -> List[O
             outcomes.append(solve(problem, **options))
         except Exception as err:  # noqa: BLE001 - returned in the problem's place, by design
             outcomes.append(err)
+    return outcomes
+
+
+def _solve_batch_to_file(problems: Sequence[Problem], options: Dict[str, Any], directory: str) -> str:
+    """Runs in a worker of the package's own pool: `_solve_batch`'s outcomes pickled into a
+    new file of `directory`, whose path is what goes back through the pool's pipe.
+
+    Why not the outcomes themselves: a worker killed while it writes a result larger than
+    the pipe's buffer leaves a partial message in it, and CPython's ProcessPoolExecutor then
+    waits for the rest forever (its manager thread blocked in ``recv``, the other workers
+    on the lock the dead one held; the pool never reports itself broken). Seen as an
+    occasional hang of tests/test_hostile.py's killed-worker test in CI; a pool whose workers
+    return 50 MB, one killed at a random time, hung in 5 of 10 runs, and in none of 10 with
+    the 50 MB going through files as here. A path is far shorter than
+    ``PIPE_BUF``, so its write is atomic: the worker dies before it or after it. The file is
+    written under a temporary name and renamed, so a file that exists is complete."""
+    outcomes = _solve_batch(problems, options)
+    path = os.path.join(directory, f"{uuid.uuid4().hex}.pickle")
+    with open(path + ".part", "wb") as file:
+        pickle.dump(outcomes, file, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(path + ".part", path)
+    return path
+
+
+def _read_outcomes(path: str) -> List[Outcome]:
+    """The outcomes a worker wrote (`_solve_batch_to_file`), its file removed. Only files
+    this process's pool wrote into its own temporary directory are read."""
+    with open(path, "rb") as file:
+        outcomes = pickle.load(file)
+    os.remove(path)
     return outcomes
 
 
@@ -234,14 +267,17 @@ def _solve_all(
     # runs batch by batch, each alone on its own, so that only a batch that kills its
     # worker twice gets the error (a pool does not say which batch its dead worker ran).
     lost = starts
-    for _attempt in range(2):
-        if not lost:
-            return
-        with _own_pool(method, min(workers, len(lost))) as pool:
-            lost = _run_round(pool, lost, batches, options, done, raise_errors, keep_broken=False, owned=True)
-    for start in lost:
-        with _own_pool(method, 1) as pool:
-            _run_round(pool, [start], batches, options, done, raise_errors, owned=True)
+    with tempfile.TemporaryDirectory(prefix="hstraj-batch-") as directory:
+        for _attempt in range(2):
+            if not lost:
+                return
+            with _own_pool(method, min(workers, len(lost))) as pool:
+                lost = _run_round(
+                    pool, lost, batches, options, done, raise_errors, keep_broken=False, through=directory
+                )
+        for start in lost:
+            with _own_pool(method, 1) as pool:
+                _run_round(pool, [start], batches, options, done, raise_errors, through=directory)
 
 
 def _run_round(
@@ -252,20 +288,29 @@ def _run_round(
     done: _Finished,
     raise_errors: bool,
     keep_broken: bool = True,
-    owned: bool = False,
+    through: Optional[str] = None,
 ) -> List[int]:
     """The batches at `starts` on `pool`, each outcome recorded as it finishes (a failed task
     gives its error to each of its problems). Returns the batches lost to a broken process
-    pool, which are recorded as such only when `keep_broken`. Left early, it cancels the
-    tasks not started, unless the pool is `owned` (`_own_pool` then terminates it: a
-    cancelled task of a pool that breaks made Python 3.11's pool print InvalidStateError)."""
-    futures = {pool.submit(_solve_batch, batches[start], options): start for start in starts}
+    pool, which are recorded as such only when `keep_broken`. `through` is set for the
+    package's own pools (`_own_pool`): the directory their workers write their outcomes to
+    (`_solve_batch_to_file`). Left early, it cancels the tasks not started, unless the pool
+    is its own (`_own_pool` then terminates it: a cancelled task of a pool that breaks made
+    Python 3.11's pool print InvalidStateError)."""
+    futures: Dict["Future[Any]", int] = {
+        (
+            pool.submit(_solve_batch, batches[start], options)
+            if through is None
+            else pool.submit(_solve_batch_to_file, batches[start], options, through)
+        ): start
+        for start in starts
+    }
     lost: List[int] = []
     try:
         for future in as_completed(futures):
             start = futures[future]
             try:
-                outcomes = future.result()
+                outcomes = future.result() if through is None else _read_outcomes(future.result())
             except BrokenProcessPool as err:
                 if not keep_broken:
                     lost.append(start)
@@ -275,7 +320,7 @@ def _run_round(
                 outcomes = [err] * len(batches[start])
             done.record(start, outcomes, raise_errors)
     finally:
-        if not owned:
+        if through is None:
             for future in futures:
                 future.cancel()
     return sorted(lost)
