@@ -38,7 +38,8 @@ def random_intervals(seed: int, problem: hstraj.Problem) -> np.ndarray:
 def assert_respects_limits_densely(result, samples=100_001):
     """Every limit holds (to 1e-9) on a dense uniform sampling of the result's motion,
     position limits included."""
-    problem, tr = result.problem, result.trajectory
+    problem = result.problem  # a Result or a back end's Run: the trajectory from the problem
+    tr = problem.trajectory(result.intervals, result.free_positions)
     s = tr.sample(np.linspace(0, tr.duration, samples))
     slack = 1 + 1e-9
     assert np.all(np.abs(s.velocity).max(axis=0) <= problem.max_velocity * slack)

@@ -11,7 +11,8 @@ import pytest
 import hstraj
 from helpers import assert_respects_limits_densely
 from hstraj._ipopt import solve_ipopt
-from hstraj._result import Result, Status, best_of
+from hstraj._result import Result, Status
+from hstraj._run import best_of
 
 DATA = Path(__file__).parent / "data"
 

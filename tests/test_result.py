@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from hstraj._result import best_of
+from hstraj._run import best_of
 
 PAPER_OPTIMUM = 8.530954416844
 

@@ -170,14 +170,11 @@ IPOPT_SOLVE = textwrap.dedent(
     from hstraj._ipopt import IpoptSolver
     solver = IpoptSolver(problem)  # built before the signal: the test is of the solve
     print("started", flush=True)
-    try:
-        solver.solve(problem.naive_start())
-        print("finished", flush=True)
-    except KeyboardInterrupt as err:
-        # The point IPOPT reached, not its start: it made iterations (their first iterates
-        # can be longer than the start, so the total time says nothing yet).
-        print("interrupted", err.result.status, err.result.feasible, err.result.nit > 0, flush=True)
-        raise
+    # A back end returns a Ctrl-C as a status: the point IPOPT reached, not its start (it
+    # made iterations; their first iterates can be longer than the start, so the total time
+    # says nothing yet). `solve` alone raises.
+    run = solver.solve(problem.naive_start())
+    print(run.status, run.feasible, run.nit > 0, flush=True)
     """
 )
 
@@ -190,10 +187,10 @@ def test_ctrl_c_stops_an_ipopt_solve_with_its_point():
     time.sleep(0.5)  # about 8 IPOPT iterations here; the whole solve takes about 2 s
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=60)
-    if out.strip() == "finished":
+    if out.split()[:1] == ["converged"]:
         pytest.skip("the solve ended before the signal (a fast machine)")
-    assert out.split() == ["interrupted", "interrupted", "True", "True"], (out, err[-500:])
-    assert "KeyboardInterrupt" in err
+    assert out.split() == ["interrupted", "True", "True"], (out, err[-500:])
+    assert child.returncode == 0 and "KeyboardInterrupt" not in err, err[-500:]
     assert "WARNING" not in err  # casadi's own interrupt path is not taken
 
 

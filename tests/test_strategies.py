@@ -1,14 +1,17 @@
 """The strategies of `solve` (`_strategies`) driven by fake back ends that return scripted
-results: infeasible, stopped, feasible at chosen durations. They test the composition (which
+runs: infeasible, stopped, interrupted, feasible at chosen durations. They test the composition (which
 fallback runs, which point is kept, whose verdict and counts are reported) with no solver
 time; the back ends themselves are tested against independent computation elsewhere."""
+
+import dataclasses
 
 import numpy as np
 import pytest
 
 import hstraj
-from hstraj import _strategies
-from hstraj._result import Result, Status
+from hstraj import _solve, _sqp, _strategies
+from hstraj._result import Result
+from hstraj._run import Run, Status
 
 
 def limited():
@@ -22,7 +25,7 @@ def limited():
 
 
 def scripted(problem, x, method="sqp", status=Status.CONVERGED, nit=3, message="scripted"):
-    return Result(problem, np.asarray(x, dtype=float), method=method, status=status, message=message, nit=nit, nfev=nit)
+    return Run(problem, np.asarray(x, dtype=float), method=method, status=status, message=message, nit=nit, nfev=nit)
 
 
 class Calls:
@@ -131,3 +134,92 @@ def test_the_small_portfolio_keeps_the_better_of_its_two_starts(monkeypatch):
     r = _strategies.auto_small(problem)
     assert np.array_equal(r.x, best) and r.method == "auto" and r.nit == 4 + 10_006
     assert np.array_equal(sqp.calls[1][0][1], searched.x)  # the polish starts at the search's point
+
+
+# -- Ctrl-C as a status: an interrupted run ends the strategy, `solve` alone raises --------
+
+
+def test_an_interrupted_search_is_not_polished(monkeypatch):
+    problem = hstraj.paper_problem()
+    stopped = scripted(problem, problem.naive_start(), method="hs", status=Status.INTERRUPTED, nit=500)
+    sqp = Calls()
+    monkeypatch.setattr(_strategies, "harmony_search", Calls(stopped))
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    assert _strategies.search_and_polish(problem, hstraj.HarmonyConfig(), None, False) is stopped
+    assert not sqp.calls
+
+
+def test_the_small_portfolio_stops_at_an_interrupted_slsqp_with_its_point(monkeypatch):
+    problem = hstraj.paper_problem()
+    direct = scripted(problem, problem.naive_start(), status=Status.INTERRUPTED, nit=2)
+    search = Calls()
+    monkeypatch.setattr(_strategies, "solve_sqp", Calls(direct))
+    monkeypatch.setattr(_strategies, "harmony_search", search)
+    r = _strategies.auto_small(problem)
+    assert r.interrupted and r.method == "auto" and np.array_equal(r.x, direct.x) and not search.calls
+
+
+def test_the_guard_passes_an_interrupted_run_untouched(problem, monkeypatch):
+    sqp = Calls()
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    outside = scripted(problem, problem.naive_start(), method="hs", status=Status.INTERRUPTED)
+    assert not outside.feasible
+    assert _strategies.within_position_limits(problem, outside) is outside and not sqp.calls
+
+
+def test_an_interrupted_fallback_ends_the_guard_with_the_best_point_so_far(problem, feasible, monkeypatch):
+    outside = scripted(problem, problem.naive_start(), method="ipopt", status=Status.STOPPED)
+    sqp = Calls(scripted(problem, feasible[1], status=Status.INTERRUPTED))
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    guarded = _strategies.within_position_limits(problem, outside)
+    assert len(sqp.calls) == 1 and guarded.interrupted and np.array_equal(guarded.x, feasible[1])
+
+
+def test_solve_raises_keyboard_interrupt_with_the_result_of_an_interrupted_run(problem, feasible, monkeypatch):
+    reached = scripted(problem, feasible[1], status=Status.INTERRUPTED, nit=9)
+    monkeypatch.setattr(_strategies, "solve_sqp", Calls(reached))
+    with pytest.raises(KeyboardInterrupt) as caught:
+        hstraj.solve(problem, "sqp", x0=feasible[1][: problem.n_intervals])
+    result = caught.value.result
+    assert type(result) is Result and result.status == Status.INTERRUPTED
+    assert np.array_equal(result.x, feasible[1]) and result.nit == 9 and result.problem == problem
+
+
+def test_slsqp_interrupted_in_a_pass_keeps_the_best_point_reached(monkeypatch):
+    # A Ctrl-C inside SciPy's SLSQP raises there; the back end returns the best point of the
+    # passes before (or the one it last evaluated), interrupted, and does not raise.
+    problem = hstraj.paper_problem()
+    whole = _sqp.solve_sqp(problem)
+    passes = []
+    one_pass = _sqp._one_pass
+
+    def interrupted_second_pass(*args):
+        passes.append(1)
+        if len(passes) == 2:
+            raise KeyboardInterrupt
+        solution = one_pass(*args)
+        solution.success = False  # so that a second pass follows
+        return solution
+
+    monkeypatch.setattr(_sqp, "_one_pass", interrupted_second_pass)
+    r = _sqp.solve_sqp(problem)
+    assert r.interrupted and r.feasible and r.message.startswith("SLSQP: interrupted")
+    assert r.total_time == pytest.approx(whole.total_time, rel=1e-9)
+
+
+def test_result_from_run_converts_the_runs_too():
+    problem = hstraj.paper_problem()
+    inner = scripted(problem, problem.naive_start(), method="hs", status=Status.COMPLETED)
+    outer = Run(problem, problem.naive_start(), method="hs", status=Status.COMPLETED, runs=(inner, inner))
+    result = Result.from_run(outer)
+    assert type(result) is Result and all(type(r) is Result for r in result.runs)
+    assert Result.from_run(result) is result
+    assert result.trajectory.duration == pytest.approx(outer.total_time)
+
+
+def test_every_method_makes_frozen_options_from_its_own_keywords():
+    for method in _solve.METHODS.values():
+        options = method.options.from_keywords({})
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            options.x0 = 1
+        assert method.keywords == method.options.KEYWORDS

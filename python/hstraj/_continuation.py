@@ -16,18 +16,18 @@ every reference optimum for 1 to 4 free knots.
 from __future__ import annotations
 
 import time
-from typing import List, Sequence
+from typing import Any, List, Mapping, Sequence
 
 import numpy as np
 
 from . import _ipopt
 from ._native import native_runs
 from ._problem import Problem
-from ._result import Result, Status, best_of
+from ._run import Run, Status, best_of
 from ._sqp import solve_sqp
 
 
-def insert_knots(result: Result, target: Problem, rule: str = "longest") -> np.ndarray:
+def insert_knots(result: Run, target: Problem, rule: str = "longest") -> np.ndarray:
     """A decision vector of `target` (the same via-points with more free knots in some
     via-intervals) describing the same motion as `result`: each new knot splits the
     sub-interval `rule` picks (one of `INSERTIONS`) of its via-interval at its middle, at
@@ -67,7 +67,7 @@ def random_starts(problem: Problem, count: int, seed: int = 0) -> List[np.ndarra
     return out
 
 
-def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List[Result]:
+def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List[Run]:
     """Where no solve of a level ends within the position limits (both interior-point
     methods hold them between knots, on the core's certificates, and neither returns a
     worse point than a feasible start, so this is a safety net): SLSQP from each insertion
@@ -75,14 +75,15 @@ def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List
     the previous level's motion with the new knots on it, which are feasible whenever that
     motion was. So a level is never worse than the one before. (SciPy 1.13's SLSQP stopped
     on "Singular matrix E in LSQ subproblem" from the first start of the paper's problem
-    with position limits, at an infeasible point; SciPy 1.16's did not.)"""
-    results: List[Result] = []
+    with position limits, at an infeasible point; SciPy 1.16's did not.) Interrupted, the
+    SLSQP run ends the list."""
+    results: List[Run] = []
     for z in insertions:
         results.append(solve_sqp(level, z))
-        if results[-1].feasible:
+        if results[-1].feasible or results[-1].interrupted:
             break
     results += [
-        Result(
+        Run(
             level,
             z,
             method="continuation",
@@ -95,15 +96,14 @@ def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List
 
 
 def interrupted_as(
-    problem: Problem, point: Result, method: str, nit: int, nfev: int, wall_time: float, settings: dict
-) -> KeyboardInterrupt:
-    """The `KeyboardInterrupt` to raise when a free-knot solve is stopped at `point`, a result
-    of the same via-points with fewer free knots (or as many): its `result` is a motion of
-    `problem` itself, `point`'s motion with the missing knots inserted on it (the same motion,
-    so as feasible and as long)."""
+    problem: Problem, point: Run, method: str, nit: int, nfev: int, wall_time: float, settings: Mapping[str, Any]
+) -> Run:
+    """The interrupted run of a free-knot solve stopped at `point`, a run of the same
+    via-points with fewer free knots (or as many): a motion of `problem` itself, `point`'s
+    motion with the missing knots inserted on it (the same motion, so as feasible and as
+    long)."""
     same = tuple(point.problem.free_knots) == tuple(problem.free_knots)
-    interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best motion so far is in .result")
-    interrupted.result = Result(  # type: ignore[attr-defined]
+    return Run(
         problem,
         point.x if same else insert_knots(point, problem),
         method=method,
@@ -115,7 +115,6 @@ def interrupted_as(
         wall_time=wall_time,
         settings=settings,
     )
-    return interrupted
 
 
 #: The local solvers of a level: "native" (the default: the core's interior-point method from
@@ -131,25 +130,34 @@ def interrupted_as(
 LOCAL_SOLVERS = ("native", "ipopt")
 
 
-def _solve_level(
-    level: Problem, starts: List[np.ndarray], local: str, extra: Sequence[np.ndarray] = ()
-) -> List[Result]:
+def _solve_level(level: Problem, starts: List[np.ndarray], local: str, extra: Sequence[np.ndarray] = ()) -> List[Run]:
     """The level's local solves from `starts`: IPOPT from each, or the native method from
     all of them and IPOPT (where casadi can be imported) from those it did not converge
     from; and the native method from the `extra` starts, whose results count where they
     converged (no IPOPT follows them). All native solves go to the core at once, so that
-    its threads share them out (two calls left a core idle at the end of each)."""
+    its threads share them out (two calls left a core idle at the end of each). An
+    interrupted run ends the level: the runs so far, it among them."""
     if local == "ipopt":
-        solver = _ipopt.IpoptSolver(level)
-        return [solver.solve(z) for z in starts]
+        return _ipopt_from_each(_ipopt.IpoptSolver(level), starts)
     solved = native_runs(level, list(starts) + list(extra))
+    if any(r.interrupted for r, _ in solved):
+        return [r for r, _ in solved]
     mine, theirs = solved[: len(starts)], solved[len(starts) :]
     unconverged = [z for z, (_, converged) in zip(starts, mine) if not converged]
     results = [r for r, _ in mine]
     if unconverged and _ipopt.available():
-        solver = _ipopt.IpoptSolver(level, max_iterations=FALLBACK_MAX_ITER)
-        results += [solver.solve(z) for z in unconverged]
+        results += _ipopt_from_each(_ipopt.IpoptSolver(level, max_iterations=FALLBACK_MAX_ITER), unconverged)
     return results + [r for r, converged in theirs if converged]
+
+
+def _ipopt_from_each(solver: "_ipopt.IpoptSolver", starts: Sequence[np.ndarray]) -> List[Run]:
+    """IPOPT from each start in turn, up to the first solve a Ctrl-C interrupted."""
+    runs: List[Run] = []
+    for z in starts:
+        runs.append(solver.solve(z))
+        if runs[-1].interrupted:
+            break
+    return runs
 
 
 #: IPOPT's iterations per solve where it follows the native method (a tenth of them need
@@ -164,12 +172,19 @@ FALLBACK_MAX_ITER = 600
 NATIVE_RANDOM_STARTS = 32
 
 
-def continuation(problem: Problem, base: Result, method: str, local: str = "native") -> Result:
-    """The free-knot `problem` solved level by level from `base`, a result of the same
+def continuation(problem: Problem, base: Run, method: str, local: str = "native") -> Run:
+    """The free-knot `problem` solved level by level from `base`, a run of the same
     via-points and limits without free knots, with the `local` solvers at every level (see
-    `LOCAL_SOLVERS`); the last level's best as a `Result` of `problem` under `method`'s name."""
+    `LOCAL_SOLVERS`); the last level's best as a `Run` of `problem` under `method`'s name.
+    Interrupted (a Ctrl-C), the best motion so far, with the free knots it lacks inserted."""
     began = time.perf_counter()
     best, nit, nfev, record = base, base.nit, base.nfev, [base.total_time]
+
+    def stopped(point: Run) -> Run:
+        settings = {**base.settings, "start": "continuation", "continuation_total_times": record}
+        wall_time = base.wall_time + time.perf_counter() - began
+        return interrupted_as(problem, point, method, nit, nfev, wall_time, settings)
+
     try:
         for counts in levels(problem.free_knots):
             level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
@@ -178,19 +193,19 @@ def continuation(problem: Problem, base: Result, method: str, local: str = "nati
                 starts += random_starts(level, RANDOM_STARTS)
             extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if local == "native" and level is problem else ()
             results = _solve_level(level, starts, local, extra)
-            if not any(r.feasible for r in results):
+            if not any(r.feasible or r.interrupted for r in results):
                 results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
             nit += sum(r.nit for r in results)
             nfev += sum(r.nfev for r in results)
+            if any(r.interrupted for r in results):
+                return stopped(best_of([best, *results]))
             best = best_of(results)
             record.append(best.total_time)
-    except KeyboardInterrupt as err:
-        reached = getattr(err, "result", None)
-        point = best_of([best] + ([reached] if reached is not None else []))
-        settings = {**base.settings, "start": "continuation", "continuation_total_times": record}
-        wall_time = base.wall_time + time.perf_counter() - began
-        raise interrupted_as(problem, point, method, nit, nfev, wall_time, settings) from None
-    return Result(
+    except KeyboardInterrupt:
+        # The back ends return a Ctrl-C as an interrupted run; this is one that came in the
+        # Python between their calls (building a level's starts or IPOPT's solver).
+        return stopped(best)
+    return Run(
         problem,
         best.x,
         method=method,

@@ -1,17 +1,57 @@
 """The Harmony Search back end: the core's search (`rust/harmony.rs`, `rust/search.rs`)
-from Python, with its progress bar and time limit, its best run as a `Result`."""
+from Python, with its progress bar and time limit, its best run as a `Run`."""
 
 from __future__ import annotations
 
+import dataclasses
 import time
+from typing import Any, ClassVar, FrozenSet, Mapping, Optional
 
 from ._core import HarmonyConfig, SearchRun
+from ._errors import wrong_type
 from ._problem import Problem
-from ._result import Result, Status, best_of
+from ._run import Run, Status, best_of
+from ._validate import as_flag, as_time_limit
 
 
-def _run_result(problem: Problem, run: SearchRun, settings: dict, wall_time: float) -> Result:
-    return Result(
+@dataclasses.dataclass(frozen=True)
+class SearchOptions:
+    """The options of a Harmony Search (and of the methods that run one): its settings, the
+    time limit in seconds (None: none) and the progress bar; `given` says whether the
+    caller gave any of them (the default method's choice, `_solve.choose`, depends on it)."""
+
+    settings: HarmonyConfig = dataclasses.field(default_factory=HarmonyConfig)
+    time_limit: Optional[float] = None
+    progress: bool = False
+    given: bool = False
+
+    #: The keywords of `solve` these options are made from (`from_keywords`): every field of
+    #: `HarmonyConfig` (the core's one list of them), a whole `config`, the time limit and
+    #: the progress bar.
+    KEYWORDS: ClassVar[FrozenSet[str]] = frozenset(HarmonyConfig.FIELDS) | {"config", "time_limit", "progress"}
+
+    @classmethod
+    def from_keywords(cls, given: Mapping[str, Any]) -> "SearchOptions":
+        """The options of `solve`'s keywords `given` (those not None, each in `KEYWORDS`):
+        `config` (default `HarmonyConfig()`) with the settings given replacing its fields."""
+        config = given.get("config")
+        fields = {name: value for name, value in given.items() if name in HarmonyConfig.FIELDS}
+        if config is None:
+            settings = HarmonyConfig(**fields)
+        elif isinstance(config, HarmonyConfig):
+            settings = config.replace(**fields) if fields else config
+        else:
+            raise wrong_type(f"config must be an hstraj.HarmonyConfig, got {type(config).__name__}", "config")
+        return cls(
+            settings,
+            as_time_limit(given.get("time_limit")),
+            as_flag("progress", given.get("progress", False)),
+            given=bool(given),
+        )
+
+
+def _as_run(problem: Problem, run: SearchRun, settings: dict, wall_time: float) -> Run:
+    return Run(
         problem,
         problem.variables(run.intervals, run.free_positions),
         method="hs",
@@ -34,10 +74,10 @@ def harmony_search(
     progress: bool = False,
     starts=None,
     fill_memory: bool = False,
-) -> Result:
-    """Harmony Search runs of `config` on `problem`, the best of them as a `Result`; `starts`
+) -> Run:
+    """Harmony Search runs of `config` on `problem`, the best of them as a `Run`; `starts`
     (decision vectors, one per row) are put in every run's memory (in turn in every member
-    of it with `fill_memory`)."""
+    of it with `fill_memory`). A Ctrl-C stops the runs: the best point so far, interrupted."""
     bar = None
     callback = None
     if progress:
@@ -62,15 +102,16 @@ def harmony_search(
     recorded = config.to_dict()
     if time_limit is not None:
         recorded["time_limit"] = time_limit
-    results = [_run_result(problem, run, recorded, wall_time) for run in raw_runs]
+    results = [_as_run(problem, run, recorded, wall_time) for run in raw_runs]
     # Feasibility first, then objective, as the core ranks them.
     best = best_of(results)
     if len(results) > 1:
-        best = Result(
+        best = Run(
             problem,
             best.x,
             method="hs",
-            status=best.status,
+            # Interrupted if any run was: a Ctrl-C stops the runs after it, whichever is best.
+            status=Status.INTERRUPTED if any(r.interrupted for r in results) else best.status,
             nit=sum(r.nit for r in results),
             nfev=sum(r.nfev for r in results),
             history=best.history,
@@ -80,8 +121,4 @@ def harmony_search(
             runs=tuple(results),
             settings=recorded,
         )
-    if best.status == Status.INTERRUPTED:
-        interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best point so far is in .result")
-        interrupted.result = best  # type: ignore[attr-defined]
-        raise interrupted
     return best

@@ -10,7 +10,7 @@ neighbouring variables, and interior-point iterations do not care how many const
 active. The core owns that formulation (variables, constraints, exact sparse Jacobian and
 Hessian of the Lagrangian; its velocity and position limits are exact certificates, so they
 hold between knots too); this module only hands it to IPOPT through casadi callbacks
-(`_Model`) and turns IPOPT's end point into a `Result`. It writes no spline equation: it is
+(`_Model`) and turns IPOPT's end point into a `Run`. It writes no spline equation: it is
 the reference the core's own interior-point method (`_native`) is tested and measured
 against, on the same formulation.
 """
@@ -28,7 +28,7 @@ import numpy as np
 
 from ._errors import NumericalRangeError
 from ._problem import Problem
-from ._result import Result, Status
+from ._run import Run, Status
 
 #: IPOPT's tolerance on the scaled KKT conditions, its iteration cap, and its wall-time cap
 #: per solve: 2 s plus 5 ms per variable, so that a start that leads nowhere (some do, on
@@ -217,8 +217,8 @@ class _Model:
 @contextlib.contextmanager
 def _interrupts(flag: List[bool]) -> Iterator[None]:
     """Notes a Ctrl-C during an IPOPT solve, without raising: `_stop_request` asks IPOPT to
-    stop at its next iteration, and casadi returns the point reached normally; the caller
-    then raises `KeyboardInterrupt` with it. (Raising in the handler, casadi's own way,
+    stop at its next iteration, and casadi returns the point reached normally, which the
+    solve returns as interrupted. (Raising in the handler, casadi's own way,
     printed casadi WARNING lines and, on Python 3.13, lost the point: the call came back
     with the exception still set, a SystemError.) Only where the default handler is
     installed, in the main thread (signals go there); elsewhere a Ctrl-C is not ours.
@@ -314,9 +314,10 @@ class IpoptSolver:
             },
         )
 
-    def solve(self, z0: np.ndarray, *, nit: int = 0, nfev: int = 0, seed: Optional[int] = None) -> Result:
-        """IPOPT from the decision vector `z0` (intervals, then free positions); the result
-        is scaled by the core's exact best scale, so that it is feasible to rounding."""
+    def solve(self, z0: np.ndarray, *, nit: int = 0, nfev: int = 0, seed: Optional[int] = None) -> Run:
+        """IPOPT from the decision vector `z0` (intervals, then free positions); the end
+        point is scaled by the core's exact best scale, so that it is feasible to rounding.
+        A Ctrl-C stops IPOPT at its next iteration: the point it reached, interrupted."""
         problem, model = self.problem, self.model
         began = time.perf_counter()
         nh = problem.n_intervals
@@ -343,7 +344,7 @@ class IpoptSolver:
             status, message = Status.CONVERGED, f"IPOPT: {stats['return_status']}"
         else:
             status, message = Status.STOPPED, f"IPOPT: {stats['return_status']}"
-        result = Result(
+        return Run(
             problem,
             z,
             method="ipopt",
@@ -355,14 +356,9 @@ class IpoptSolver:
             wall_time=time.perf_counter() - began,
             settings={"x0": np.asarray(z0).tolist()},
         )
-        if self._interrupted[0]:
-            error = KeyboardInterrupt("hstraj.solve interrupted; the point IPOPT reached is in .result")
-            error.result = result  # type: ignore[attr-defined]
-            raise error
-        return result
 
 
-def solve_ipopt(problem: Problem, x0, **counts) -> Result:
+def solve_ipopt(problem: Problem, x0, **counts) -> Run:
     """IPOPT from `x0`: the intervals, or the intervals then the free positions (see
     `IpoptSolver.solve`)."""
     return IpoptSolver(problem).solve(problem.decision_vector(x0), **counts)

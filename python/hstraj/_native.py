@@ -11,7 +11,7 @@ from typing import Any, Dict, List, Sequence, Tuple
 import numpy as np
 
 from ._problem import Problem
-from ._result import Result, Status, best_of
+from ._run import Run, Status, best_of
 
 #: The native method's statuses of an end point at a local optimum ("acceptable": IPOPT's
 #: "Solved_To_Acceptable_Level", where rounding keeps the error just above the tolerance).
@@ -24,14 +24,14 @@ NATIVE_CONVERGED = ("converged", "acceptable")
 NATIVE_VARIABLES = ("raw", "scaled")
 
 
-def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Result, bool]]:
+def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Run, bool]]:
     """The native method from every start at once, in each of `NATIVE_VARIABLES` (in
     parallel, in the core): for each start, its best end point as a result, and whether any
     of its solves converged. A start equal to an earlier one (the insertion rules of a
     continuation level often pick the same sub-interval: 47 of 972 starts on the benchmark
     problems) is solved once; its copies get the same end point with no iterations of their
-    own (a solve is deterministic). A Ctrl-C during the solves raises `KeyboardInterrupt`
-    with the best point they reached."""
+    own (a solve is deterministic). A Ctrl-C stops every solve at its next iteration: each
+    start's run is then its best point, interrupted where a solve of it was."""
     first: Dict[bytes, int] = {}
     index = [first.setdefault(np.asarray(z, dtype=float).tobytes(), k) for k, z in enumerate(starts)]
     distinct = sorted(set(index))
@@ -47,7 +47,7 @@ def distinct_runs(
     starts: Sequence[np.ndarray],
     variables: Sequence[str] = NATIVE_VARIABLES,
     **options: Any,
-) -> List[Tuple[Result, bool]]:
+) -> List[Tuple[Run, bool]]:
     """`native_runs` of distinct starts, each in every one of `variables`, with the core's
     options replaced by `options` (`tolerance`, `theta_max_factor`)."""
     began = time.perf_counter()
@@ -57,11 +57,17 @@ def distinct_runs(
     wall_time = time.perf_counter() - began
     solved = [
         (
-            Result(
+            Run(
                 level,
                 x,
                 method="native",
-                status=Status.CONVERGED if status in NATIVE_CONVERGED else Status.STOPPED,
+                status=(
+                    Status.CONVERGED
+                    if status in NATIVE_CONVERGED
+                    else Status.INTERRUPTED
+                    if status == "interrupted"
+                    else Status.STOPPED
+                ),
                 message=f"native interior point ({variables} variables): {status}",
                 nit=iterations,
                 nfev=iterations,
@@ -71,21 +77,18 @@ def distinct_runs(
         )
         for (x, status, iterations), variables in zip(runs, row_variables)
     ]
-    if any(status == "interrupted" for _, status, _ in runs):
-        interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best point so far is in .result")
-        interrupted.result = best_of(r for r, _ in solved)  # type: ignore[attr-defined]
-        raise interrupted
     width = len(variables)
     out = []
     for k in range(len(starts)):
         mine = solved[k * width : (k + 1) * width]
         best = best_of(r for r, _ in mine)
         nit = sum(r.nit for r, _ in mine)
-        out.append((dataclasses.replace(best, nit=nit, nfev=nit), any(c for _, c in mine)))
+        status = Status.INTERRUPTED if any(r.interrupted for r, _ in mine) else best.status
+        out.append((dataclasses.replace(best, nit=nit, nfev=nit, status=status), any(c for _, c in mine)))
     return out
 
 
-def solve_native(problem: Problem, x0, **counts) -> Result:
+def solve_native(problem: Problem, x0, **counts) -> Run:
     """The native method from `x0` (the intervals, or the intervals then the free positions),
     the better end point of its two variable sets; `counts` as `solve_ipopt` takes them
     (`nit` and `nfev` added to its own, `seed` kept)."""

@@ -4,20 +4,18 @@ trajectory-specific ones."""
 
 from __future__ import annotations
 
-import enum
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
-from types import MappingProxyType
-from typing import Any, Iterable, Mapping, Optional, Tuple
+from typing import Tuple
 
 import numpy as np
 
-from ._core import Evaluation
 from ._errors import HstrajError, invalid, wrong_type
 from ._files import parse_json, read_text
 from ._problem import Problem
+from ._run import Run, Status
 from ._schema import (
     Reader,
     count,
@@ -42,46 +40,8 @@ __all__ = ["Result", "Status"]
 RESULT_METHODS = ("auto", "hs", "sqp", "ipopt", "hybrid", "native", "continuation")
 
 
-class Status(str, enum.Enum):
-    """Why a solve ended. A `str`, so ``result.status == "completed"`` works."""
-
-    #: Harmony Search used its whole iteration budget.
-    COMPLETED = "completed"
-    #: Harmony Search stopped at its `time_limit`.
-    TIME_LIMIT = "time_limit"
-    #: Stopped by Ctrl-C (the result is the best point found until then).
-    INTERRUPTED = "interrupted"
-    #: SLSQP met its tolerance (``"sqp"``, and the polish of ``"hybrid"``).
-    CONVERGED = "converged"
-    #: SLSQP stopped without converging (iteration limit, failed line search).
-    STOPPED = "stopped"
-    #: A local solver met its tolerance at a point outside a limit (SLSQP stalled outside a
-    #: position limit, say): never a success. `Result` sets it in place of
-    #: ``converged`` wherever the point is not feasible.
-    INFEASIBLE = "infeasible"
-
-    def __str__(self) -> str:
-        return self.value
-
-
-#: The statuses of a solve that ended as it was asked to.
-_SUCCESSFUL = (Status.COMPLETED, Status.TIME_LIMIT, Status.CONVERGED)
-
-_MESSAGES = {
-    Status.COMPLETED: "Harmony Search used its iteration budget",
-    Status.TIME_LIMIT: "Harmony Search reached its time limit",
-    Status.INTERRUPTED: "interrupted (Ctrl-C); the best point found so far",
-}
-
-
-def _readonly(values, dtype) -> np.ndarray:
-    array = np.array(values, dtype=dtype)
-    array.setflags(write=False)
-    return array
-
-
 @dataclass(frozen=True, eq=False, repr=False)
-class Result:
+class Result(Run):
     """Outcome of `hstraj.solve`. Frozen: every attribute is read-only (arrays too).
 
     Attributes
@@ -121,88 +81,32 @@ class Result:
     `trajectory`.
     """
 
-    problem: Problem
-    x: np.ndarray
-    method: str
-    status: Status
-    message: str = ""
-    nit: int = 0
-    nfev: int = 0
-    history: np.ndarray = field(default_factory=lambda: _readonly([], np.float64))
-    history_iterations: np.ndarray = field(default_factory=lambda: _readonly([], np.int64))
-    seed: Optional[int] = None
-    wall_time: float = float("nan")
     runs: Tuple["Result", ...] = ()
-    settings: Mapping[str, Any] = field(default_factory=dict)
 
-    def __post_init__(self) -> None:
-        put = object.__setattr__  # the dataclass is frozen; this is its constructor
-        put(self, "x", _readonly(self.x, np.float64))
-        put(self, "status", Status(self.status))
-        put(self, "nit", int(self.nit))
-        put(self, "nfev", int(self.nfev))
-        put(self, "history", _readonly(self.history, np.float64))
-        put(self, "history_iterations", _readonly(self.history_iterations, np.int64))
-        put(self, "wall_time", float(self.wall_time))
-        put(self, "runs", tuple(self.runs))
-        put(self, "settings", MappingProxyType(dict(self.settings)))
-        if not self.message:
-            put(self, "message", _MESSAGES.get(self.status, str(self.status)))
-        if self.status == Status.CONVERGED and not self.feasible:
-            # One owner for the rule "a point outside a limit has not converged", whichever
-            # solver reported it.
-            put(self, "status", Status.INFEASIBLE)
-            put(self, "message", f"{self.message}; but the point violates a limit (maxcv {self.maxcv:.3g})")
-
-    # -- derived -----------------------------------------------------------------------
-    @property
-    def intervals(self) -> np.ndarray:
-        """(n_knots - 1,) the interval times (the start of `x`)."""
-        return self.x[: self.problem.n_intervals]
-
-    @property
-    def free_positions(self) -> np.ndarray:
-        """(n_free, N) the free knots' positions (the rest of `x`; empty without free knots)."""
-        return self.x[self.problem.n_intervals :].reshape(self.problem.n_free, self.problem.n_joints)
-
-    @property
-    def iterations(self) -> int:
-        """The same as `nit`."""
-        return self.nit
-
-    @property
-    def total_time(self) -> float:
-        return float(np.sum(self.intervals))
-
-    @cached_property
-    def evaluation(self) -> Evaluation:
-        """Exact peaks of the result."""
-        return self.problem.evaluate(self.intervals, self.free_positions)
-
-    @property
-    def fun(self) -> float:
-        """The objective at `x` (``N * total_time`` for minimum time)."""
-        return self.evaluation.objective
-
-    @property
-    def objective(self) -> float:
-        """The same as `fun`."""
-        return self.fun
-
-    @property
-    def maxcv(self) -> float:
-        """The largest constraint violation (peak / limit - 1, position overshoot / range),
-        0 when every limit holds."""
-        return max(0.0, self.evaluation.max_violation)
-
-    @property
-    def feasible(self) -> bool:
-        return self.evaluation.feasible
-
-    @property
-    def success(self) -> bool:
-        """The solve ended normally (completed, time limit, converged) at a feasible point."""
-        return self.status in _SUCCESSFUL and self.feasible
+    @classmethod
+    def from_run(cls, run: Run) -> "Result":
+        """The `Result` of a back end's or strategy's `Run` (its runs too): how `solve` makes
+        every result. The run's exact peaks, where it computed them, come along."""
+        if isinstance(run, cls):
+            return run
+        result = cls(
+            run.problem,
+            run.x,
+            method=run.method,
+            status=run.status,
+            message=run.message,
+            nit=run.nit,
+            nfev=run.nfev,
+            history=run.history,
+            history_iterations=run.history_iterations,
+            seed=run.seed,
+            wall_time=run.wall_time,
+            runs=tuple(cls.from_run(r) for r in run.runs),
+            settings=run.settings,
+        )
+        if "evaluation" in run.__dict__:  # computed (cached_property) for the same x
+            result.__dict__["evaluation"] = run.__dict__["evaluation"]
+        return result
 
     @cached_property
     def trajectory(self) -> Trajectory:
@@ -375,13 +279,6 @@ class Result:
             f"Result(method={self.method!r}, status={self.status.value!r}, total_time={self.total_time:.8g}, "
             f"feasible={self.feasible}, nit={self.nit}{runs}, intervals=[{intervals}])"
         )
-
-
-def best_of(results: Iterable[Result]) -> Result:
-    """The best of `results` by the core's order (`Evaluation.rank_key`: the least
-    violating first, every feasible one equal on it, then the smaller objective); the first
-    of equals wins."""
-    return min(results, key=lambda r: r.evaluation.rank_key)
 
 
 def _rebuild_result(problem: Problem, x: np.ndarray, fields: dict) -> Result:

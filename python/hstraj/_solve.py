@@ -1,21 +1,24 @@
 """`hstraj.solve`, the dispatcher: one check of the options against the method's table
-entry (`METHODS`), one pure choice for the default (`choose`), then the method's strategy
-(`_strategies`, `_continuation`) or back end (`_hs`), and the position-limit guard every
-result passes through. No rule of a method lives here but which keywords it takes."""
+entry (`METHODS`: each method's frozen options type says which keywords it takes), one pure
+choice for the default (`choose`), then the method's strategy (`_strategies`,
+`_continuation`) or back end (`_hs`), the position-limit guard every run passes through, and
+the one `Result.from_run`. A Ctrl-C comes back from them as an interrupted run; `solve`
+alone raises `KeyboardInterrupt` for it. No rule of a method lives here."""
 
 from __future__ import annotations
 
 import dataclasses
 from types import MappingProxyType
-from typing import Any, Callable, Dict, FrozenSet, Iterable, Mapping, Optional, Sequence
+from typing import Any, Callable, Dict, FrozenSet, Iterable, Mapping, Optional, Sequence, Type, Union
 
 from ._blas import one_blas_thread
 from ._continuation import continuation
 from ._core import HarmonyConfig
 from ._errors import invalid, shown, wrong_type
-from ._hs import harmony_search
+from ._hs import SearchOptions, harmony_search
 from ._problem import Problem
 from ._result import Result
+from ._run import LocalOptions, Run
 from ._strategies import (
     auto_small,
     local,
@@ -37,73 +40,68 @@ from ._validate import as_flag, as_time_limit
 #: with the cube of the problem).
 AUTO_HS_UP_TO = 16
 
-#: The keywords of a Harmony Search: its settings (`HarmonyConfig.FIELDS`, the one list of
-#: them), the settings object, the time limit and the progress bar.
-SEARCH_KEYWORDS = frozenset(HarmonyConfig.FIELDS) | {"config", "time_limit", "progress"}
+#: The keywords of a Harmony Search (`SearchOptions.KEYWORDS`): the CLI's problem files
+#: take them as keys.
+SEARCH_KEYWORDS = SearchOptions.KEYWORDS
+
+Options = Union[SearchOptions, LocalOptions]
 
 
-@dataclasses.dataclass(frozen=True)
-class Plan:
-    """What `solve` was asked for besides the problem and the method, checked: the Harmony
-    Search settings (None for a method that takes none), the time limit, the progress bar,
-    the local methods' start, and whether Harmony Search settings were given at all."""
-
-    settings: Optional[HarmonyConfig]
-    time_limit: Optional[float]
-    progress: bool
-    x0: Any
-    wants_search: bool
-
-
-def _auto(problem: Problem, plan: Plan) -> Result:
-    chosen = choose(problem, plan.wants_search)
+def _auto(problem: Problem, options: SearchOptions) -> Run:
+    chosen = choose(problem, options.given)
     if chosen == "long path":
         return solve_long_path(problem, problem.naive_start())
     if chosen == "portfolio":
         return auto_small(problem)
-    return _hybrid(problem, plan)
+    return _hybrid(problem, options)
 
 
-def _hs(problem: Problem, plan: Plan) -> Result:
-    assert plan.settings is not None
+def _hs(problem: Problem, options: SearchOptions) -> Run:
     if problem.n_free:
-        return search_from_the_paper_spline(problem, plan.settings, plan.time_limit, plan.progress)
-    return harmony_search(problem, plan.settings, time_limit=plan.time_limit, progress=plan.progress)
+        return search_from_the_paper_spline(problem, options.settings, options.time_limit, options.progress)
+    return harmony_search(problem, options.settings, time_limit=options.time_limit, progress=options.progress)
 
 
-def _hybrid(problem: Problem, plan: Plan) -> Result:
-    assert plan.settings is not None
+def _hybrid(problem: Problem, options: SearchOptions) -> Run:
+    searched = search_and_polish(
+        problem.with_free_knots(0) if problem.n_free else problem,
+        options.settings,
+        options.time_limit,
+        options.progress,
+    )
     if not problem.n_free:
-        return search_and_polish(problem, plan.settings, plan.time_limit, plan.progress)
-    # Harmony Search chooses the start: its polished optimum of the paper's spline.
-    try:
-        start = search_and_polish(problem.with_free_knots(0), plan.settings, plan.time_limit, plan.progress)
-    except KeyboardInterrupt as err:
-        raise with_free_knots(err, problem, "hybrid") from None
-    return continuation(problem, start, "hybrid")
+        return searched
+    if searched.interrupted:
+        return with_free_knots(searched, problem, "hybrid")
+    # Harmony Search chose the start: its polished optimum of the paper's spline.
+    return continuation(problem, searched, "hybrid")
 
 
 @dataclasses.dataclass(frozen=True)
 class Method:
-    """A method of `solve`: the keywords it takes besides the problem (every other one is
-    refused, in one check: `check_options`), what it runs, and whether its solves run
-    without holding the GIL (Harmony Search alone: `solve_many` runs those on threads, the
-    rest on processes)."""
+    """A method of `solve`: its frozen options type (whose `KEYWORDS` are the keywords it
+    takes besides the problem; every other one is refused, in one check: `check_options`),
+    what it runs, and whether its solves run without holding the GIL (Harmony Search alone:
+    `solve_many` runs those on threads, the rest on processes)."""
 
-    keywords: FrozenSet[str]
-    run: Callable[[Problem, Plan], Result]
+    options: Union[Type[SearchOptions], Type[LocalOptions]]
+    run: Callable[[Problem, Any], Run]
     gil_free: bool = False
+
+    @property
+    def keywords(self) -> FrozenSet[str]:
+        return self.options.KEYWORDS
 
 
 #: Every method of `solve`, by name (read-only): what `solve`, the CLI and `solve_many`
 #: check against.
 METHODS: Mapping[str, Method] = MappingProxyType(
     {
-        "auto": Method(SEARCH_KEYWORDS, _auto),
-        "hs": Method(SEARCH_KEYWORDS, _hs, gil_free=True),
-        "sqp": Method(frozenset({"x0"}), lambda problem, plan: local(problem, "sqp", plan.x0)),
-        "ipopt": Method(frozenset({"x0"}), lambda problem, plan: local(problem, "ipopt", plan.x0)),
-        "hybrid": Method(SEARCH_KEYWORDS, _hybrid),
+        "auto": Method(SearchOptions, _auto),
+        "hs": Method(SearchOptions, _hs, gil_free=True),
+        "sqp": Method(LocalOptions, lambda problem, options: local(problem, "sqp", options.x0)),
+        "ipopt": Method(LocalOptions, lambda problem, options: local(problem, "ipopt", options.x0)),
+        "hybrid": Method(SearchOptions, _hybrid),
     }
 )
 
@@ -188,15 +186,17 @@ def solve(
     Search setting, `config`, `time_limit` and `progress` for "sqp" and "ipopt"; `x0` for
     the others.
 
-    Ctrl-C stops a search within milliseconds and raises `KeyboardInterrupt`, whose
-    ``result`` attribute holds the best point found (``status="interrupted"``).
+    Ctrl-C stops a search within milliseconds (an IPOPT or native solve at its next
+    iteration) and raises `KeyboardInterrupt`, whose ``result`` attribute holds the best
+    point found (``status="interrupted"``), whatever the method.
 
     numpy's and SciPy's BLAS run on one thread during a solve, so that its bits are the
     same in this process, on a worker of `solve_many` or on any thread (`hstraj._blas`).
     """
     if not isinstance(problem, Problem):
         raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
-    given = dict(
+    given: Dict[str, Any] = dict(
+        config=config,
         iterations=iterations,
         seed=seed,
         hms=hms,
@@ -211,48 +211,31 @@ def solve(
         penalty_weight=penalty_weight,
         bounds=bounds,
         history_points=history_points,
+        time_limit=time_limit,
+        progress=progress,
+        x0=x0,
     )
-    # Every path ends in the one position-limit guard (no method holds the limits between
-    # knots on every problem: SLSQP can stall outside them).
     # One BLAS thread, so that the bits do not depend on where the solve runs (`_blas`).
     with one_blas_thread():
-        return _solve_guarded(problem, method, config, given, time_limit, progress, x0)
+        method, options = _options(method, given)
+        # Every path ends in the one position-limit guard (no method holds the limits
+        # between knots on every problem: SLSQP can stall outside them).
+        result = Result.from_run(within_position_limits(problem, METHODS[method].run(problem, options)))
+    if result.interrupted:
+        interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best motion so far is in .result")
+        interrupted.result = result  # type: ignore[attr-defined]
+        raise interrupted
+    return result
 
 
-def _solve_guarded(problem: Problem, method, config, given: Dict[str, Any], time_limit, progress, x0) -> Result:
-    """`solve` within the BLAS limit: the method's result through the position-limit guard."""
-    return within_position_limits(
-        problem,
-        _dispatch(
-            problem,
-            method,
-            config=config,
-            given=given,
-            time_limit=time_limit,
-            progress=progress,
-            x0=x0,
-        ),
-    )
-
-
-def _dispatch(problem: Problem, method, *, config, given: Dict[str, Any], time_limit, progress, x0) -> Result:
-    """The result of the method asked for (or chosen, for "auto"), before the guard."""
+def _options(method, given: Dict[str, Any]) -> "tuple[str, Options]":
+    """The method asked for ("auto" for None), and its options made from the keywords
+    `given` (those not None; a progress bar only where asked for), each checked."""
     if method is None:
         method = "auto"
     check_method(method)
-    time_limit = as_time_limit(time_limit)
-    progress = as_flag("progress", progress)
+    given["time_limit"] = as_time_limit(given["time_limit"])
+    given["progress"] = as_flag("progress", given["progress"]) or None
     given = {name: value for name, value in given.items() if value is not None}
-    extra = {"config": config, "time_limit": time_limit, "progress": progress or None, "x0": x0}
-    keywords = [*given, *(name for name, value in extra.items() if value is not None)]
-    check_options(method, keywords)
-    settings = None
-    if "config" in METHODS[method].keywords:
-        if config is None:
-            settings = HarmonyConfig(**given)
-        elif isinstance(config, HarmonyConfig):
-            settings = config.replace(**given) if given else config
-        else:
-            raise wrong_type(f"config must be an hstraj.HarmonyConfig, got {type(config).__name__}", "config")
-    wants_search = any(name in SEARCH_KEYWORDS for name in keywords)
-    return METHODS[method].run(problem, Plan(settings, time_limit, bool(progress), x0, wants_search))
+    check_options(method, given)
+    return method, METHODS[method].options.from_keywords(given)

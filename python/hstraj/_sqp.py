@@ -12,7 +12,7 @@ from scipy.optimize import minimize
 
 from ._core import FEASIBILITY_TOLERANCE
 from ._problem import Problem
-from ._result import Result, Status
+from ._run import Run, Status
 
 #: SLSQP settings: the iteration limit of one pass, its tolerance, and the passes after the
 #: first (each restarts from the best point so far).
@@ -32,10 +32,13 @@ def solve_sqp(
     nfev: int = 0,
     seed: Optional[int] = None,
     polish: bool = False,
-) -> Result:
+) -> Run:
     """SLSQP from `x0` (default `Problem.naive_start`) over every interval time and free position.
-    `nit` and `nfev` are added to the counts of the result (the hybrid passes Harmony
-    Search's); `polish` runs one short pass only."""
+    `nit` and `nfev` are added to the counts of the run (the hybrid passes Harmony
+    Search's); `polish` runs one short pass only. A Ctrl-C ends it with the best point of
+    the passes before, interrupted (SciPy's SLSQP has no way to stop within a pass and
+    return its iterate: the Ctrl-C's exception is raised inside it), or the point it last
+    evaluated, rescaled to the kinematic limits, where that ranks first."""
     core = problem._core
     start = problem.naive_start() if x0 is None else problem.decision_vector(x0)
     n = problem.n_intervals
@@ -56,9 +59,12 @@ def solve_sqp(
         z[:n] = np.maximum(z[:n], floor)
         return z
 
+    reached = [start / units]  # the last point SLSQP evaluated: where a Ctrl-C finds it
+
     def objective(x):
         nonlocal evaluations
         evaluations += 1
+        reached[0] = x
         z = to_variables(x)
         value, gradient = nlp.objective_and_gradient(z)
         return value / objective_unit, gradient * (units / objective_unit)
@@ -96,19 +102,17 @@ def solve_sqp(
     point = start
     bounds = [(floor / interval_unit, None)] * n + [(None, None)] * (start.shape[0] - n)
     maxiter, passes = (POLISH_MAXITER, 1) if polish else (MAXITER, 1 + RESTARTS)
+    interrupted = False
     for _ in range(passes):
-        with warnings.catch_warnings():
-            # SLSQP may step outside the bounds by rounding; the floor above absorbs it.
-            warnings.simplefilter("ignore", RuntimeWarning)
-            solution = minimize(
-                objective,
-                point / units,
-                jac=True,
-                method="SLSQP",
-                bounds=bounds,
-                constraints=[constraint],
-                options={"maxiter": maxiter, "ftol": FTOL},
-            )
+        try:
+            solution = _one_pass(objective, point / units, bounds, constraint, maxiter)
+        except KeyboardInterrupt:
+            # The point the pass reached, rescaled, where it ranks before the best so far.
+            interrupted = True
+            candidate = finish(to_variables(np.array(reached[0], dtype=float)), best)
+            if rank(candidate) <= rank(best):
+                best = candidate
+            break
         iterations += int(solution.nit)
         messages.append(str(solution.message))
         candidate = finish(to_variables(solution.x), best)
@@ -125,15 +129,35 @@ def solve_sqp(
             # fails at once). A fixed small nudge of the intervals, alternating in sign,
             # moves it off.
             point[:n] = best[:n] * (1 + 0.01 * (-1.0) ** np.arange(n))
-    return Result(
+    if interrupted:
+        status, message = Status.INTERRUPTED, "SLSQP: interrupted (Ctrl-C); the best point reached"
+    else:
+        status, message = (Status.CONVERGED if converged else Status.STOPPED), f"SLSQP: {messages[-1]}"
+    return Run(
         problem,
         best,
         method="sqp",
-        status=Status.CONVERGED if converged else Status.STOPPED,
-        message=f"SLSQP: {messages[-1]}",
+        status=status,
+        message=message,
         nit=nit + iterations,
         nfev=nfev + evaluations,
         seed=seed,
         wall_time=time.perf_counter() - began,
         settings={"x0": start.tolist(), "passes": len(messages)},
     )
+
+
+def _one_pass(objective, x0: np.ndarray, bounds, constraint, maxiter: int):
+    """One SLSQP pass in scaled variables, from `x0`."""
+    with warnings.catch_warnings():
+        # SLSQP may step outside the bounds by rounding; the floor of `solve_sqp` absorbs it.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return minimize(
+            objective,
+            x0,
+            jac=True,
+            method="SLSQP",
+            bounds=bounds,
+            constraints=[constraint],
+            options={"maxiter": maxiter, "ftol": FTOL},
+        )

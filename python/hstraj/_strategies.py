@@ -2,7 +2,8 @@
 `_native`) and of the free-knot continuation (`_continuation`): the default's portfolio for
 small problems, the long-path solve, Harmony Search then a local polish, a local method with
 its default start, Harmony Search over free positions, and the position-limit guard every
-result passes through."""
+result passes through. Each returns a `Run`; a back end's interrupted run (Ctrl-C) ends the
+strategy, which returns the best point so far as interrupted (`stop_here`)."""
 
 from __future__ import annotations
 
@@ -16,13 +17,19 @@ from ._hs import harmony_search
 from ._ipopt import solve_ipopt
 from ._native import distinct_runs, solve_native
 from ._problem import Problem
-from ._result import Result, Status, best_of
+from ._run import Run, Status, best_of
 from ._sqp import solve_sqp
 
 #: Up to `SLSQP_UP_TO` via-points a Harmony Search is polished by SLSQP, beyond by IPOPT
 #: (SLSQP's QP grows with the cube of the problem); the default's search without free knots
 #: takes `AUTO_HS_ITERATIONS`.
 SLSQP_UP_TO, AUTO_HS_ITERATIONS = 40, 10_000
+
+
+def stop_here(runs, **replaced) -> Run:
+    """The best of `runs` (`best_of`) as an interrupted run, with the fields `replaced`: what
+    a strategy returns when one of its back ends' runs was interrupted."""
+    return dataclasses.replace(best_of(runs), status=Status.INTERRUPTED, **replaced)
 
 
 def ipopt_or_native():
@@ -43,25 +50,23 @@ def ipopt_or_native():
 LONG_PATH_OPTIONS = {"tolerance": 1e-12, "theta_max_factor": 1e4}
 
 
-def solve_long_path(problem: Problem, x0) -> Result:
+def solve_long_path(problem: Problem, x0) -> Run:
     """The native method from `x0` in scaled variables with `LONG_PATH_OPTIONS`; where it
     does not converge, also IPOPT (where casadi can be imported) or the native method in
     both variable sets, and the better end point."""
     began = time.perf_counter()
     z = problem.decision_vector(x0)
     ((result, converged),) = distinct_runs(problem, [z], ("scaled",), **LONG_PATH_OPTIONS)
-    if not converged:
+    if not converged and not result.interrupted:
         fallback = ipopt_or_native()(problem, z)
-        result = best_of((result, dataclasses.replace(fallback, nit=fallback.nit + result.nit)))
+        fallback = dataclasses.replace(fallback, nit=fallback.nit + result.nit)
+        result = stop_here((result, fallback)) if fallback.interrupted else best_of((result, fallback))
     return dataclasses.replace(result, wall_time=time.perf_counter() - began)
 
 
-def with_free_knots(err: KeyboardInterrupt, problem: Problem, method: str) -> KeyboardInterrupt:
-    """A Ctrl-C during a search of the spline without free knots, as one of `problem`: its
-    point with the free knots inserted on it (`err` itself when it carries no point)."""
-    reached = getattr(err, "result", None)
-    if reached is None:
-        return err
+def with_free_knots(reached: Run, problem: Problem, method: str) -> Run:
+    """An interrupted search of the spline without free knots as a run of `problem`: its
+    point with the free knots inserted on it."""
     return interrupted_as(problem, reached, method, reached.nit, reached.nfev, reached.wall_time, reached.settings)
 
 
@@ -70,7 +75,7 @@ def with_free_knots(err: KeyboardInterrupt, problem: Problem, method: str) -> Ke
 FREE_KNOT_PRE_SEARCH = 0.1
 
 
-def search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Result:
+def search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Run:
     """Harmony Search with free knots, its memory filled with a motion of the paper's spline.
 
     From a random memory the search over shapes and free positions ended far above the
@@ -84,14 +89,13 @@ def search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time
     began = time.perf_counter()
     base_problem = problem.with_free_knots(0)
     iterations = max(1, int(settings.iterations * FREE_KNOT_PRE_SEARCH))
-    try:
-        base = harmony_search(
-            base_problem,
-            settings.replace(iterations=iterations),
-            time_limit=None if time_limit is None else time_limit * FREE_KNOT_PRE_SEARCH,
-        )
-    except KeyboardInterrupt as err:
-        raise with_free_knots(err, problem, "hs") from None
+    base = harmony_search(
+        base_problem,
+        settings.replace(iterations=iterations),
+        time_limit=None if time_limit is None else time_limit * FREE_KNOT_PRE_SEARCH,
+    )
+    if base.interrupted:
+        return with_free_knots(base, problem, "hs")
     start = insert_knots(base, problem)
     remaining = None if time_limit is None else max(time_limit - (time.perf_counter() - began), 1e-3)
     result = harmony_search(
@@ -102,7 +106,7 @@ def search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time
     # times the others) is clamped into them, a much slower motion (466.9 s from a 9.618 s
     # start on the paper's problem). The start itself is the fallback, so that the result
     # is never slower than the pre-search's motion.
-    inserted = Result(
+    inserted = Run(
         problem,
         start,
         method="hs",
@@ -126,7 +130,7 @@ def search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time
     )
 
 
-def within_position_limits(problem: Problem, result: Result) -> Result:
+def within_position_limits(problem: Problem, result: Run) -> Run:
     """`result`, or, where it violates a position limit, the best (by `Evaluation.rank_key`: the least
     violating first) of it and of fallbacks tried in turn until one is feasible: SLSQP from
     it, SLSQP from the naive start, and Harmony Search (which ranks by violation first) then
@@ -140,18 +144,19 @@ def within_position_limits(problem: Problem, result: Result) -> Result:
     A feasible result where SLSQP stopped short ("Singular matrix E" again) gets the same
     fallbacks, until one converges: on the Panda problem SLSQP from the search's point
     stalled at a feasible 7162 s motion with one BLAS thread (and at an infeasible 15.09 s
-    with two), where the fallbacks reach 9.374 s."""
-    if problem.min_position is None or (result.feasible and result.status != Status.STOPPED):
+    with two), where the fallbacks reach 9.374 s. An interrupted run passes untouched, and
+    an interrupted fallback ends the fallbacks (the best point so far, interrupted)."""
+    if problem.min_position is None or result.interrupted or (result.feasible and result.status != Status.STOPPED):
         return result
     stopped_short = result.feasible
 
-    def searched() -> Result:
+    def searched() -> Run:
         base = problem.with_free_knots(0)
         found = search_and_polish(base, HarmonyConfig(), None, False)
         if not problem.n_free:
             return found
         inserted = insert_knots(found, problem)
-        return Result(
+        return Run(
             problem,
             inserted,
             method="hybrid",
@@ -171,18 +176,19 @@ def within_position_limits(problem: Problem, result: Result) -> Result:
     for name, fallback in fallbacks:
         candidates.append(fallback())
         names.append(name)
-        if candidates[-1].feasible and (candidates[-1].success or not stopped_short):
+        if candidates[-1].interrupted or (candidates[-1].feasible and (candidates[-1].success or not stopped_short)):
             break
     best = best_of(candidates)
-    if best is result:
+    interrupted = candidates[-1].interrupted
+    if best is result and not interrupted:
         return result
-    chosen = names[candidates.index(best) - 1]
+    chosen = "none" if best is result else names[candidates.index(best) - 1]
     why = "stopped short" if stopped_short else "violated a position limit"
-    return Result(
+    return Run(
         problem,
         best.x,
         method=result.method,
-        status=best.status,
+        status=Status.INTERRUPTED if interrupted else best.status,
         message=f"{best.message} ({chosen}, after {result.method} {why})",
         nit=sum(r.nit for r in candidates),
         nfev=sum(r.nfev for r in candidates),
@@ -195,14 +201,16 @@ def within_position_limits(problem: Problem, result: Result) -> Result:
     )
 
 
-def search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Result:
+def search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Run:
     """Harmony Search, then SLSQP (IPOPT beyond `SLSQP_UP_TO` via-points) from its best: the
     better point, with the local solver's verdict and both solvers' counts."""
     result = harmony_search(problem, settings, time_limit=time_limit, progress=progress)
+    if result.interrupted:
+        return result
     polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else ipopt_or_native()
     polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
     keep = best_of((polished, result))
-    return Result(
+    return Run(
         problem,
         keep.x,
         method="hybrid",
@@ -220,19 +228,24 @@ def search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, pro
     )
 
 
-def auto_small(problem: Problem) -> Result:
+def auto_small(problem: Problem) -> Run:
     """The better of SLSQP from the naive start and a short Harmony Search polished by
     SLSQP (the search guards against the naive start's basin being a local optimum)."""
     began = time.perf_counter()
-    direct = solve_sqp(problem)
-    searched = harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS))
-    polished = solve_sqp(problem, searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
+    runs = [solve_sqp(problem)]
+    for step in (
+        lambda: harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS)),
+        lambda: solve_sqp(problem, runs[1].x, nit=runs[1].nit, nfev=runs[1].nfev, seed=runs[1].seed),
+    ):
+        if runs[-1].interrupted:
+            return stop_here(runs, method="auto", wall_time=time.perf_counter() - began)
+        runs.append(step())
+    direct, searched, polished = runs
     best = best_of((direct, polished))
-    return Result(
+    return Run(
         problem,
         best.x,
         method="auto",
-        status=best.status,
         message=best.message,
         nit=direct.nit + polished.nit,
         nfev=direct.nfev + polished.nfev,
@@ -240,11 +253,12 @@ def auto_small(problem: Problem) -> Result:
         history_iterations=searched.history_iterations,
         seed=searched.seed,
         wall_time=time.perf_counter() - began,
+        status=Status.INTERRUPTED if polished.interrupted else best.status,
         settings={"strategy": "best of SLSQP (naive start) and Harmony Search then SLSQP", **searched.settings},
     )
 
 
-def local(problem: Problem, method: str, x0) -> Result:
+def local(problem: Problem, method: str, x0) -> Run:
     """SLSQP or IPOPT from `x0`, or from the default start."""
     local = solve_sqp if method == "sqp" else solve_ipopt
     if x0 is not None:
@@ -252,13 +266,16 @@ def local(problem: Problem, method: str, x0) -> Result:
     if not problem.n_free:
         return local(problem, problem.naive_start())
     base = problem.with_free_knots(0)
+    first = local(base, base.naive_start())
+    if first.interrupted:
+        return with_free_knots(first, problem, method)
     # IPOPT's own continuation for method="ipopt"; the default's (native) for SLSQP's start.
-    start = continuation(problem, local(base, base.naive_start()), method, "ipopt" if method == "ipopt" else "native")
-    if method == "ipopt":
+    start = continuation(problem, first, method, "ipopt" if method == "ipopt" else "native")
+    if method == "ipopt" or start.interrupted:
         return start
     polished = solve_sqp(problem, start.x, nit=start.nit, nfev=start.nfev, polish=True)
     keep = best_of((polished, start))
-    return Result(
+    return Run(
         problem,
         keep.x,
         method=method,
