@@ -7,13 +7,14 @@ by side, medians of `--repeat` runs, on random 6-joint problems of 8 to 64 via-p
 """
 
 import argparse
+import contextlib
 import statistics
 import time
+from unittest import mock
 
 import numpy as np
 
 import hstraj
-from hstraj._solve import _solve_guarded
 
 
 def interleaved_medians(runs, repeat):
@@ -27,6 +28,12 @@ def interleaved_medians(runs, repeat):
             results[k] = run()
             times[k].append(time.perf_counter() - began)
     return [statistics.median(t) for t in times], results
+
+
+def library_threads(problem):
+    """`hstraj.solve` without its BLAS limit (the library's own thread count)."""
+    with mock.patch("hstraj._solve.one_blas_thread", contextlib.nullcontext):
+        return hstraj.solve(problem)
 
 
 def main():
@@ -43,7 +50,7 @@ def main():
         (one, library), (mine, theirs) = interleaved_medians(
             [
                 lambda problem=problem: hstraj.solve(problem),
-                lambda problem=problem: _solve_guarded(problem, None, None, {}, None, False, None),
+                lambda problem=problem: library_threads(problem),
             ],
             args.repeat,
         )

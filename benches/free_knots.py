@@ -17,8 +17,8 @@ import time
 import numpy as np
 
 import hstraj
-from hstraj import _continuation
-from hstraj._ipopt import IpoptSolver
+from hstraj import _continuation, _strategies
+from hstraj._backends import BACKENDS
 
 REFERENCE = {0: 8.530954416844, 1: 7.874780, 2: 7.713157, 3: 7.670445, 4: 7.664579}
 
@@ -67,14 +67,14 @@ def random_restarts(problem: hstraj.Problem, starts: int, seed: int):
     """(best total time, wall time per start) of IPOPT from `starts` random points: shapes
     uniform in [0.2, 1] scaled to feasibility, free positions uniform in the via-point range."""
     rng = np.random.default_rng(seed)
-    solver = IpoptSolver(problem)
+    solve = BACKENDS["ipopt"].prepare(problem, BACKENDS["ipopt"].options())
     lo, hi = problem.waypoints.min(axis=0), problem.waypoints.max(axis=0)
     times, walls = [], []
     for _ in range(starts):
         began = time.perf_counter()
         free = rng.uniform(lo, hi, size=(problem.n_free, problem.n_joints))
         h = problem.scale_to_limits(rng.uniform(0.2, 1.0, problem.n_intervals), free)
-        r = solver.solve(problem.variables(h, free))
+        r = solve(problem.variables(h, free))
         walls.append(time.perf_counter() - began)
         times.append(r.total_time if r.feasible else np.inf)
     return np.array(times), np.array(walls)
@@ -144,14 +144,14 @@ def native_table() -> None:
 
 
 def the_old_default(problem: hstraj.Problem) -> hstraj.Result:
-    """`hstraj.solve(problem)` as it was until session 5: IPOPT at every continuation level
-    (then the position-limit guard, as now)."""
-    defaults = _continuation.continuation.__defaults__
-    _continuation.continuation.__defaults__ = ("ipopt",)
-    try:
+    """`hstraj.solve(problem)` as it was until session 5 for free-knot problems: Harmony
+    Search then SLSQP without free knots, IPOPT at every continuation level, then the
+    position-limit guard, as now."""
+    if not problem.n_free:
         return hstraj.solve(problem)
-    finally:
-        _continuation.continuation.__defaults__ = defaults
+    base = _strategies.search_and_polish(problem.with_free_knots(0), hstraj.HarmonyConfig(), None, False)
+    run = _continuation.continuation(problem, base, "hybrid", local="ipopt")
+    return hstraj.Result.from_run(_strategies.within_position_limits(problem, run))
 
 
 def position_limits_table() -> None:

@@ -26,15 +26,14 @@ except KeyboardInterrupt:
 
 IPOPT_CHILD = """
 import time, numpy as np, hstraj
-from hstraj._ipopt import IpoptSolver
+from hstraj._backends import BACKENDS
 rng = np.random.default_rng(0)
 problem = hstraj.Problem(np.cumsum(rng.uniform(-30, 30, size=(200, 7)), axis=0), 100.0, 60.0, 70.0)
-solver = IpoptSolver(problem)
+ipopt = BACKENDS["ipopt"]
+solve = ipopt.prepare(problem, ipopt.options())  # the model built before the signal
 print("started", flush=True)
-try:
-    solver.solve(problem.naive_start())
-except KeyboardInterrupt:
-    print(time.time(), flush=True)
+run = solve(None)  # a back end returns a Ctrl-C as its run's status
+print(time.time() if run.interrupted else "finished", flush=True)
 """
 
 

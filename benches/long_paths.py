@@ -14,8 +14,7 @@ import platform
 
 import hstraj
 from free_knots import timed
-from hstraj._ipopt import solve_ipopt
-from hstraj._sqp import solve_sqp
+from hstraj._backends import BACKENDS
 from scale import walk_problem
 
 SIZES = "17x6,24x6,32x6,40x6,48x6,64x6,128x6,256x6,256x7"
@@ -23,8 +22,8 @@ SIZES = "17x6,24x6,32x6,40x6,48x6,64x6,128x6,256x6,256x7"
 
 def previous_default(problem: hstraj.Problem) -> hstraj.Result:
     """The default without free knots until session 7: SLSQP up to 40 via-points, IPOPT beyond."""
-    local = solve_sqp if problem.n_points <= 40 else solve_ipopt
-    return local(problem, problem.naive_start())
+    local = BACKENDS["slsqp" if problem.n_points <= 40 else "ipopt"]
+    return hstraj.Result.from_run(local.run(problem, problem.naive_start()))
 
 
 def main() -> None:

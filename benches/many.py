@@ -11,15 +11,15 @@ whole batch, the cluster's and pool's start-up included, and the problems per se
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import platform
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
 
 import hstraj
-from hstraj._batch import _local_pool
 
 
 def problems(count: int, seed: int = 0):
@@ -55,7 +55,10 @@ def table(batch, options) -> None:
     timed("solve_many, default", lambda: hstraj.solve_many(batch, **options), len(batch), reference)
     cores = os.cpu_count() or 1
     for label, pool in (
-        ("solve_many, its process pool", _local_pool("sqp", cores)),
+        (
+            "solve_many, a spawn process pool",
+            ProcessPoolExecutor(cores, mp_context=multiprocessing.get_context("spawn")),
+        ),
         (f"solve_many, ThreadPoolExecutor({cores})", ThreadPoolExecutor(cores)),
     ):
         with pool:

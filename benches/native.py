@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import hstraj
-from hstraj._ipopt import IpoptSolver
+from hstraj._backends import BACKENDS
 
 STARTS = Path(__file__).resolve().parent.parent / "tests" / "data" / "paper_continuation_starts.txt"
 #: shared/spec/problem.md's reference optima.
@@ -52,17 +52,17 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|---|")
     for e, start in continuation_starts():
         problem = hstraj.paper_problem().with_free_knots(e)
-        solver = IpoptSolver(problem)
-        ipopt, ipopt_wall = timed(lambda solver=solver, start=start: solver.solve(start), args.repeat)
-        native, native_wall = timed(
-            lambda problem=problem, start=start: problem._core.native_solve(start[None, :])[0], args.repeat
-        )
-        x, status, iterations = native
-        total = float(np.sum(x[: problem.n_intervals]))
-        assert problem.evaluate(x[: problem.n_intervals], x[problem.n_intervals :].reshape(-1, 6)).feasible
+        ipopt_solve = BACKENDS["ipopt"].prepare(problem, BACKENDS["ipopt"].options())
+        # The core's default variables, one solve per start (the default solves each start in both).
+        native_solve = BACKENDS["native"].prepare(problem, BACKENDS["native"].options(variables=("raw",)))
+        ipopt, ipopt_wall = timed(lambda solve=ipopt_solve, start=start: solve(start), args.repeat)
+        native, native_wall = timed(lambda solve=native_solve, start=start: solve(start), args.repeat)
+        assert native.feasible
+        status = native.message.rsplit(": ", 1)[-1]
         print(
             f"| {e} | {REFERENCE[e]:.6f} | {ipopt.total_time:.6f} | {ipopt.nit} | {ipopt_wall * 1e3:.1f} ms "
-            f"| {total:.6f} | {iterations} | {status} | {native_wall * 1e3:.1f} ms | {ipopt_wall / native_wall:.1f}x |"
+            f"| {native.total_time:.6f} | {native.nit} | {status} | {native_wall * 1e3:.1f} ms "
+            f"| {ipopt_wall / native_wall:.1f}x |"
         )
 
 

@@ -6,6 +6,9 @@ import numpy as np
 
 import hstraj
 
+#: The paper's formulation's global optimum on its problem (s): README, "Results".
+PAPER_OPTIMUM = 8.530954416844
+
 
 def random_problem(seed: int, n_joints: int, n_points: int, **kwargs) -> hstraj.Problem:
     rng = np.random.default_rng(seed)

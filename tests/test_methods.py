@@ -5,11 +5,10 @@ import numpy as np
 import pytest
 
 import hstraj
-from helpers import assert_respects_limits_densely, random_problem
+from helpers import PAPER_OPTIMUM, assert_respects_limits_densely, random_problem
 from hstraj._result import Result, Status
 
 # SLSQP from the naive start, polished: the best total time known for the paper's problem.
-PAPER_OPTIMUM = 8.530954416844
 
 
 def test_sqp_and_hybrid_reach_the_paper_optimum(paper):

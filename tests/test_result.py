@@ -7,9 +7,8 @@ import numpy as np
 import pytest
 
 import hstraj
+from helpers import PAPER_OPTIMUM
 from hstraj._run import best_of
-
-PAPER_OPTIMUM = 8.530954416844
 
 
 @pytest.fixture(scope="module")
@@ -64,9 +63,13 @@ def test_hybrid_reports_slsqps_status_and_both_counts(paper):
 
 def test_a_stopped_slsqp_is_not_a_success(paper, monkeypatch):
     import hstraj._sqp as sqp
+    from hstraj import _strategies
 
-    monkeypatch.setattr(sqp, "MAXITER", 1)
-    monkeypatch.setattr(sqp, "RESTARTS", 0)
+    real = sqp.solve_sqp
+    one_iteration = sqp.SlsqpOptions(maxiter=1, restarts=0)
+    monkeypatch.setattr(
+        _strategies, "solve_sqp", lambda problem, x0=None, **kw: real(problem, x0, **kw, options=one_iteration)
+    )
     r = hstraj.solve(paper, method="sqp")
     assert r.status is hstraj.Status.STOPPED and not r.success
     assert "Iteration limit" in r.message

@@ -95,8 +95,8 @@ def test_the_long_path_default_falls_back_where_the_native_method_does_not_conve
     problem = random_problem(61, 2, 24)
     real = _native.distinct_runs
 
-    def capped(level, starts, variables=_native.NATIVE_VARIABLES, **options):
-        return [(result, False) for result, _ in real(level, starts, variables, **options)]
+    def capped(level, starts, *options):
+        return [(result, False) for result, _ in real(level, starts, *options)]
 
     from hstraj import _ipopt
 

@@ -146,7 +146,8 @@ def _solve_level(level: Problem, starts: List[np.ndarray], local: str, extra: Se
     unconverged = [z for z, (_, converged) in zip(starts, mine) if not converged]
     results = [r for r, _ in mine]
     if unconverged and _ipopt.available():
-        results += _ipopt_from_each(_ipopt.IpoptSolver(level, max_iterations=FALLBACK_MAX_ITER), unconverged)
+        fallback = _ipopt.IpoptSolver(level, _ipopt.IpoptOptions(max_iter=FALLBACK_MAX_ITER))
+        results += _ipopt_from_each(fallback, unconverged)
     return results + [r for r, converged in theirs if converged]
 
 

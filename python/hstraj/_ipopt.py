@@ -18,6 +18,7 @@ against, on the same formulation.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import signal
 import threading
@@ -275,11 +276,22 @@ def _stop_request(n_x: int, n_g: int, n_p: int, flag: List[bool]):
     return StopRequest()
 
 
-class IpoptSolver:
-    """IPOPT on the simultaneous formulation of one problem, built once for many starts, at
-    most `max_iterations` iterations a solve."""
+@dataclasses.dataclass(frozen=True)
+class IpoptOptions:
+    """IPOPT's caps per solve: iterations, and wall time (`max_wall_time` seconds plus
+    `wall_time_per_variable` per variable). Its tolerances are set by the kind of problem
+    (`TOL`, `FREE_KNOT_TOL`, `POSITION_LIMIT_CONSTRAINT_TOL`), not by the caller."""
 
-    def __init__(self, problem: Problem, *, max_iterations: int = MAX_ITER) -> None:
+    max_iter: int = MAX_ITER
+    max_wall_time: float = MAX_WALL_TIME
+    wall_time_per_variable: float = WALL_TIME_PER_VARIABLE
+
+
+class IpoptSolver:
+    """IPOPT on the simultaneous formulation of one problem, built once for many starts,
+    with `options`."""
+
+    def __init__(self, problem: Problem, options: IpoptOptions = IpoptOptions()) -> None:
         ca = _casadi()
         self.problem = problem
         self.model = _Model(problem)
@@ -301,8 +313,8 @@ class IpoptSolver:
                 # of the end point then costs that much time (1.5e-9 relative, measured).
                 "ipopt.constr_viol_tol": min(tol, constraint_tol),
                 "ipopt.compl_inf_tol": complementarity,
-                "ipopt.max_iter": max_iterations,
-                "ipopt.max_wall_time": MAX_WALL_TIME + WALL_TIME_PER_VARIABLE * self.model.x.numel(),
+                "ipopt.max_iter": options.max_iter,
+                "ipopt.max_wall_time": options.max_wall_time + options.wall_time_per_variable * self.model.x.numel(),
                 # The core's derivatives (`_Model`); casadi is asked for none of its own.
                 **self.model.derivatives,
                 "no_nlp_grad": True,

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Any, Dict, List, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -22,6 +22,24 @@ NATIVE_CONVERGED = ("converged", "acceptable")
 #: benchmark problems each set alone missed the best known optimum on three (by 3.5e-4 to
 #: 4.7e-3, not the same three), both together on one, and that one IPOPT's fallback fixes.
 NATIVE_VARIABLES = ("raw", "scaled")
+
+
+@dataclasses.dataclass(frozen=True)
+class NativeOptions:
+    """The native method's settings: the variable sets each start is solved in (the better
+    end point is kept), and the core's options where not None (its defaults otherwise:
+    `tolerance` of the KKT conditions, `theta_max_factor` of the filter's constraint
+    violation, `max_iterations`)."""
+
+    variables: Tuple[str, ...] = NATIVE_VARIABLES
+    tolerance: Optional[float] = None
+    theta_max_factor: Optional[float] = None
+    max_iterations: Optional[int] = None
+
+    def core_options(self) -> Dict[str, Any]:
+        """The options given, as the core's `native_solve` takes them."""
+        names = ("tolerance", "theta_max_factor", "max_iterations")
+        return {name: getattr(self, name) for name in names if getattr(self, name) is not None}
 
 
 def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Run, bool]]:
@@ -43,17 +61,15 @@ def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Run,
 
 
 def distinct_runs(
-    level: Problem,
-    starts: Sequence[np.ndarray],
-    variables: Sequence[str] = NATIVE_VARIABLES,
-    **options: Any,
+    level: Problem, starts: Sequence[np.ndarray], options: NativeOptions = NativeOptions()
 ) -> List[Tuple[Run, bool]]:
-    """`native_runs` of distinct starts, each in every one of `variables`, with the core's
-    options replaced by `options` (`tolerance`, `theta_max_factor`)."""
+    """`native_runs` of distinct starts, with `options` (each start in every one of its
+    variable sets)."""
     began = time.perf_counter()
+    variables = options.variables
     rows = np.array([z for z in starts for _ in variables])
     row_variables = list(variables) * len(starts)
-    runs = level._core.native_solve(rows, variables=row_variables, **options)
+    runs = level._core.native_solve(rows, variables=row_variables, **options.core_options())
     wall_time = time.perf_counter() - began
     solved = [
         (

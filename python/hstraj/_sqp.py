@@ -3,6 +3,7 @@ constraint vector and their exact derivatives evaluated by the Rust core."""
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import warnings
 from typing import Optional
@@ -14,14 +15,21 @@ from ._core import FEASIBILITY_TOLERANCE
 from ._problem import Problem
 from ._run import Run, Status
 
-#: SLSQP settings: the iteration limit of one pass, its tolerance, and the passes after the
-#: first (each restarts from the best point so far).
-MAXITER, FTOL, RESTARTS = 500, 1e-14, 4
+
+@dataclasses.dataclass(frozen=True)
+class SlsqpOptions:
+    """SLSQP's settings: the iteration limit of one pass, its tolerance (SciPy's `ftol`, on
+    the objective scaled to 1 at the start), and the passes after the first (each restarts
+    from the best point so far)."""
+
+    maxiter: int = 500
+    ftol: float = 1e-14
+    restarts: int = 4
 
 
 #: The polish of a point another solver found: one pass, a few iterations (on free-knot
 #: problems SLSQP's QP is slow and the point is already a KKT point to 1e-12).
-POLISH_MAXITER = 30
+POLISH = SlsqpOptions(maxiter=30, restarts=0)
 
 
 def solve_sqp(
@@ -31,11 +39,11 @@ def solve_sqp(
     nit: int = 0,
     nfev: int = 0,
     seed: Optional[int] = None,
-    polish: bool = False,
+    options: SlsqpOptions = SlsqpOptions(),
 ) -> Run:
     """SLSQP from `x0` (default `Problem.naive_start`) over every interval time and free position.
     `nit` and `nfev` are added to the counts of the run (the hybrid passes Harmony
-    Search's); `polish` runs one short pass only. A Ctrl-C ends it with the best point of
+    Search's); `options` are SLSQP's (`POLISH`: one short pass). A Ctrl-C ends it with the best point of
     the passes before, interrupted (SciPy's SLSQP has no way to stop within a pass and
     return its iterate: the Ctrl-C's exception is raised inside it), or the point it last
     evaluated, rescaled to the kinematic limits, where that ranks first."""
@@ -101,11 +109,10 @@ def solve_sqp(
     iterations, messages, converged = 0, [], False
     point = start
     bounds = [(floor / interval_unit, None)] * n + [(None, None)] * (start.shape[0] - n)
-    maxiter, passes = (POLISH_MAXITER, 1) if polish else (MAXITER, 1 + RESTARTS)
     interrupted = False
-    for _ in range(passes):
+    for _ in range(1 + options.restarts):
         try:
-            solution = _one_pass(objective, point / units, bounds, constraint, maxiter)
+            solution = _one_pass(objective, point / units, bounds, constraint, options)
         except KeyboardInterrupt:
             # The point the pass reached, rescaled, where it ranks before the best so far.
             interrupted = True
@@ -147,7 +154,7 @@ def solve_sqp(
     )
 
 
-def _one_pass(objective, x0: np.ndarray, bounds, constraint, maxiter: int):
+def _one_pass(objective, x0: np.ndarray, bounds, constraint, options: SlsqpOptions):
     """One SLSQP pass in scaled variables, from `x0`."""
     with warnings.catch_warnings():
         # SLSQP may step outside the bounds by rounding; the floor of `solve_sqp` absorbs it.
@@ -159,5 +166,5 @@ def _one_pass(objective, x0: np.ndarray, bounds, constraint, maxiter: int):
             method="SLSQP",
             bounds=bounds,
             constraints=[constraint],
-            options={"maxiter": maxiter, "ftol": FTOL},
+            options={"maxiter": options.maxiter, "ftol": options.ftol},
         )

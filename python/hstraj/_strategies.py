@@ -15,10 +15,10 @@ from ._continuation import continuation, insert_knots, interrupted_as
 from ._core import HarmonyConfig
 from ._hs import harmony_search
 from ._ipopt import solve_ipopt
-from ._native import distinct_runs, solve_native
+from ._native import NativeOptions, distinct_runs, solve_native
 from ._problem import Problem
 from ._run import Run, Status, best_of
-from ._sqp import solve_sqp
+from ._sqp import POLISH, solve_sqp
 
 #: Up to `SLSQP_UP_TO` via-points a Harmony Search is polished by SLSQP, beyond by IPOPT
 #: (SLSQP's QP grows with the cube of the problem); the default's search without free knots
@@ -47,7 +47,7 @@ def ipopt_or_native():
 #: 1e4 instead of the core's 10 lets the first steps from the feasible naive start go
 #: further: 31 iterations at 256 x 7 instead of 106, the same end points (BENCHMARKS.md,
 #: "Long paths on the native method").
-LONG_PATH_OPTIONS = {"tolerance": 1e-12, "theta_max_factor": 1e4}
+LONG_PATH_OPTIONS = NativeOptions(variables=("scaled",), tolerance=1e-12, theta_max_factor=1e4)
 
 
 def solve_long_path(problem: Problem, x0) -> Run:
@@ -56,7 +56,7 @@ def solve_long_path(problem: Problem, x0) -> Run:
     both variable sets, and the better end point."""
     began = time.perf_counter()
     z = problem.decision_vector(x0)
-    ((result, converged),) = distinct_runs(problem, [z], ("scaled",), **LONG_PATH_OPTIONS)
+    ((result, converged),) = distinct_runs(problem, [z], LONG_PATH_OPTIONS)
     if not converged and not result.interrupted:
         fallback = ipopt_or_native()(problem, z)
         fallback = dataclasses.replace(fallback, nit=fallback.nit + result.nit)
@@ -273,7 +273,7 @@ def local(problem: Problem, method: str, x0) -> Run:
     start = continuation(problem, first, method, "ipopt" if method == "ipopt" else "native")
     if method == "ipopt" or start.interrupted:
         return start
-    polished = solve_sqp(problem, start.x, nit=start.nit, nfev=start.nfev, polish=True)
+    polished = solve_sqp(problem, start.x, nit=start.nit, nfev=start.nfev, options=POLISH)
     keep = best_of((polished, start))
     return Run(
         problem,
