@@ -406,6 +406,35 @@ def test_ctrl_c_in_solve_many_stops_the_workers_and_keeps_what_finished(tmp_path
     assert lines[1] == "alive 0"
 
 
+INTERRUPT_THREADED_SEARCHES = (
+    SCRIPT_PRELUDE
+    + """
+def interrupt_once_the_pool_runs(before):
+    while threading.active_count() <= before:  # the pool's worker threads started
+        time.sleep(0.01)
+    time.sleep(0.5)
+    os.kill(os.getpid(), signal.SIGINT)
+
+if __name__ == "__main__":
+    before = threading.active_count() + 1  # this helper thread itself
+    threading.Thread(target=interrupt_once_the_pool_runs, args=(before,), daemon=True).start()
+    try:
+        hstraj.solve_many([hstraj.paper_problem()] * 4, method="hs", iterations=10**9)
+    except KeyboardInterrupt as err:
+        print(len(err.results), sum(r is not None for r in err.results), flush=True)
+"""
+)
+
+
+def test_ctrl_c_stops_the_searches_of_solve_many_on_threads(tmp_path):
+    # method="hs" runs on threads, which a Ctrl-C does not reach: their searches of 10**9
+    # iterations (minutes each) ran on after the KeyboardInterrupt, and the interpreter's exit
+    # waited for them. Now they stop as a search in the main thread does, and the script ends.
+    done = run_script(tmp_path, INTERRUPT_THREADED_SEARCHES, timeout=60)
+    assert done.stdout.split() == ["4", "0"], done.stderr[-2000:]
+    assert done.returncode == 0, done.stderr[-2000:]
+
+
 # -- the command line: one line and exit 2 for every bad input -----------------------------
 
 

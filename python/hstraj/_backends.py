@@ -24,7 +24,6 @@ from ._problem import Problem
 from ._run import Run
 from ._sqp import SlsqpOptions, solve_sqp
 
-
 #: A back end prepared for one problem: a solve of a start.
 Solve = Callable[[Optional[np.ndarray]], Run]
 

@@ -10,6 +10,7 @@ import multiprocessing
 import os
 import pickle
 import tempfile
+import threading
 import time
 import uuid
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor, as_completed
@@ -17,6 +18,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Union, cast
 
 from ._errors import invalid, shown, wrong_type
+from ._hs import stopped_by
 from ._problem import Problem
 from ._result import Result
 from ._solve import METHODS, check_method, solve
@@ -46,6 +48,16 @@ def _solve_batch(problems: Sequence[Problem], options: Dict[str, Any]) -> List[O
         except Exception as err:  # noqa: BLE001 - returned in the problem's place, by design
             outcomes.append(err)
     return outcomes
+
+
+def _solve_batch_stoppable(
+    problems: Sequence[Problem], options: Dict[str, Any], stop: threading.Event
+) -> List[Outcome]:
+    """Runs on a worker thread of the package's own thread pool: `_solve_batch`, its
+    searches stopped once `stop` is set (a Ctrl-C in the main thread sets it: signals reach
+    only that thread)."""
+    with stopped_by(stop):
+        return _solve_batch(problems, options)
 
 
 def _solve_batch_to_file(problems: Sequence[Problem], options: Dict[str, Any], directory: str) -> str:
@@ -262,22 +274,29 @@ def _solve_all(
         _run_round(executor, starts, batches, options, done, raise_errors)
         return
     method = options.get("method")
+    threads = METHODS[method or "auto"].gil_free
+    stop = threading.Event()
     # A worker that dies breaks the whole pool, and every batch not finished gets
     # BrokenProcessPool. Those batches run again on a fresh pool; what a second pool loses
     # runs batch by batch, each alone on its own, so that only a batch that kills its
     # worker twice gets the error (a pool does not say which batch its dead worker ran).
     lost = starts
-    with tempfile.TemporaryDirectory(prefix="hstraj-batch-") as directory:
+    with contextlib.ExitStack() as stack:
+        # Processes send their outcomes through files (`_solve_batch_to_file`), threads
+        # return them, and are stopped through `stop`.
+        channel: Dict[str, Any] = (
+            {"stop": stop}
+            if threads
+            else {"through": stack.enter_context(tempfile.TemporaryDirectory(prefix="hstraj-batch-"))}
+        )
         for _attempt in range(2):
             if not lost:
                 return
-            with _own_pool(method, min(workers, len(lost))) as pool:
-                lost = _run_round(
-                    pool, lost, batches, options, done, raise_errors, keep_broken=False, through=directory
-                )
+            with _own_pool(method, min(workers, len(lost)), stop) as pool:
+                lost = _run_round(pool, lost, batches, options, done, raise_errors, keep_broken=False, **channel)
         for start in lost:
-            with _own_pool(method, 1) as pool:
-                _run_round(pool, [start], batches, options, done, raise_errors, through=directory)
+            with _own_pool(method, 1, stop) as pool:
+                _run_round(pool, [start], batches, options, done, raise_errors, **channel)
 
 
 def _run_round(
@@ -289,19 +308,24 @@ def _run_round(
     raise_errors: bool,
     keep_broken: bool = True,
     through: Optional[str] = None,
+    stop: Optional[threading.Event] = None,
 ) -> List[int]:
     """The batches at `starts` on `pool`, each outcome recorded as it finishes (a failed task
     gives its error to each of its problems). Returns the batches lost to a broken process
     pool, which are recorded as such only when `keep_broken`. `through` is set for the
     package's own pools (`_own_pool`): the directory their workers write their outcomes to
-    (`_solve_batch_to_file`). Left early, it cancels the tasks not started, unless the pool
-    is its own (`_own_pool` then terminates it: a cancelled task of a pool that breaks made
-    Python 3.11's pool print InvalidStateError)."""
+    (`_solve_batch_to_file`); `stop`, for the package's own thread pools, the event that
+    stops their searches (`_solve_batch_stoppable`). Left early, it cancels the tasks not
+    started, unless the pool is its own (`_own_pool` then terminates it: a cancelled task of
+    a pool that breaks made Python 3.11's pool print InvalidStateError)."""
+    owned = through is not None or stop is not None
     futures: Dict["Future[Any]", int] = {
         (
-            pool.submit(_solve_batch, batches[start], options)
-            if through is None
-            else pool.submit(_solve_batch_to_file, batches[start], options, through)
+            pool.submit(_solve_batch_to_file, batches[start], options, through)
+            if through is not None
+            else pool.submit(_solve_batch_stoppable, batches[start], options, stop)
+            if stop is not None
+            else pool.submit(_solve_batch, batches[start], options)
         ): start
         for start in starts
     }
@@ -320,20 +344,22 @@ def _run_round(
                 outcomes = [err] * len(batches[start])
             done.record(start, outcomes, raise_errors)
     finally:
-        if through is None:
+        if not owned:
             for future in futures:
                 future.cancel()
     return sorted(lost)
 
 
 @contextlib.contextmanager
-def _own_pool(method: Optional[str], workers: int) -> Iterator[Executor]:
-    """A local pool (`_local_pool`) that is gone when the block is left: its processes are
-    terminated, not waited for, when the block is left early (Ctrl-C, an error raised)."""
+def _own_pool(method: Optional[str], workers: int, stop: threading.Event) -> Iterator[Executor]:
+    """A local pool (`_local_pool`) that is gone when the block is left: left early (Ctrl-C,
+    an error raised), its processes are terminated, not waited for, and `stop` is set, which
+    stops the searches of its threads."""
     pool = _local_pool(method, workers)
     try:
         yield pool
     except BaseException:
+        stop.set()
         _terminate(pool)
         raise
     pool.shutdown(wait=True)

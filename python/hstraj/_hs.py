@@ -3,9 +3,11 @@ from Python, with its progress bar and time limit, its best run as a `Run`."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import threading
 import time
-from typing import Any, ClassVar, FrozenSet, Mapping, Optional
+from typing import Any, ClassVar, FrozenSet, Iterator, Mapping, Optional
 
 from ._core import HarmonyConfig, SearchRun
 from ._errors import wrong_type
@@ -50,6 +52,24 @@ class SearchOptions:
         )
 
 
+#: The event that stops this thread's searches (`stopped_by`), where one is set.
+_stop = threading.local()
+
+
+@contextlib.contextmanager
+def stopped_by(event: threading.Event) -> Iterator[None]:
+    """Within it, this thread's Harmony Searches stop, as on Ctrl-C, once `event` is set.
+    For searches on worker threads (`solve_many`'s threads for method="hs"), which a Ctrl-C
+    does not reach: signals go to the main thread, and without this its searches ran on to
+    their last iteration after a Ctrl-C had ended the batch (and the interpreter's exit
+    waited for them)."""
+    _stop.event = event
+    try:
+        yield
+    finally:
+        _stop.event = None
+
+
 def _as_run(problem: Problem, run: SearchRun, settings: dict, wall_time: float) -> Run:
     return Run(
         problem,
@@ -80,13 +100,21 @@ def harmony_search(
     of it with `fill_memory`). A Ctrl-C stops the runs: the best point so far, interrupted."""
     bar = None
     callback = None
+    stop: Optional[threading.Event] = getattr(_stop, "event", None)
     if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=config.iterations * config.runs, unit="it", unit_scale=True, desc="hstraj")
 
+    if bar is not None or stop is not None:
+
         def callback(done: int) -> None:
-            bar.update(done - bar.n)
+            # Called by the core every 20 ms; a KeyboardInterrupt raised here stops the runs
+            # as a Ctrl-C does (their best points, interrupted).
+            if stop is not None and stop.is_set():
+                raise KeyboardInterrupt
+            if bar is not None:
+                bar.update(done - bar.n)
 
     start = time.perf_counter()
     try:
