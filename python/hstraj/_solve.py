@@ -20,6 +20,7 @@ from ._problem import Problem
 from ._result import Result
 from ._run import LocalOptions, Run
 from ._strategies import (
+    SLSQP_UP_TO,
     auto_small,
     local,
     search_and_polish,
@@ -36,9 +37,9 @@ from ._validate import as_flag, as_time_limit
 #: naive start (`_strategies.solve_long_path`: the same optima as SLSQP to 3e-12 and IPOPT's
 #: or below, 2-8x faster than SLSQP from 17 to 40 via-points and 5-6x faster than IPOPT from
 #: 48 to 256). With free knots, or with Harmony Search settings given, "hybrid", whose polish
-#: is SLSQP up to `_strategies.SLSQP_UP_TO` via-points and IPOPT beyond (SLSQP's QP grows
-#: with the cube of the problem).
-AUTO_HS_UP_TO = 16
+#: is the same local solve (SLSQP, or the long-path solve beyond). One threshold for both,
+#: the strategies' (`_strategies.SLSQP_UP_TO`).
+AUTO_HS_UP_TO = SLSQP_UP_TO
 
 #: The keywords of a Harmony Search (`SearchOptions.KEYWORDS`): the CLI's problem files
 #: take them as keys.
@@ -163,9 +164,9 @@ def solve(
         size, see `AUTO_HS_UP_TO`), "hs" (Harmony Search alone: the paper's method), "sqp"
         (SciPy's SLSQP), "ipopt" (IPOPT on the simultaneous formulation), or "hybrid"
         (Harmony Search, then a local solver). Without free knots "hybrid" polishes the
-        search's best with SLSQP (IPOPT beyond `_strategies.SLSQP_UP_TO` via-points). With Harmony
-        Search settings given and no method, "auto" is "hybrid" with those settings. With free knots, the local methods
-        and "hybrid" start from a continuation in the number of free knots (IPOPT at every
+        search's best with SLSQP (the native long-path solve beyond `AUTO_HS_UP_TO`
+        via-points). With Harmony Search settings given and no method, "auto" is "hybrid"
+        with those settings. With free knots, the local methods and "hybrid" start from a continuation in the number of free knots (IPOPT at every
         level, see `hstraj._continuation`): "hybrid" from Harmony Search's optimum of the
         spline without free knots, "sqp" and "ipopt" from their own; "sqp" then polishes
         with SLSQP. "hs" searches the free positions too, its memory filled with the

@@ -20,10 +20,14 @@ from ._problem import Problem
 from ._run import Run, Status, best_of
 from ._sqp import POLISH, solve_sqp
 
-#: Up to `SLSQP_UP_TO` via-points a Harmony Search is polished by SLSQP, beyond by IPOPT
-#: (SLSQP's QP grows with the cube of the problem); the default's search without free knots
-#: takes `AUTO_HS_ITERATIONS`.
-SLSQP_UP_TO, AUTO_HS_ITERATIONS = 40, 10_000
+#: Up to `SLSQP_UP_TO` via-points the local solve without free knots is SLSQP's, beyond it
+#: the native long-path solve (`solve_long_path`): the default's from the naive start, and
+#: the polish of a Harmony Search's point. SLSQP's QP grows with the cube of the problem:
+#: from the same search points the long-path polish reached SLSQP's optima to 3e-12 from 17
+#: to 40 via-points and IPOPT's or below (by 2e-11 to 2e-10) from 48 to 256, 1.1-6.8x faster
+#: than either (BENCHMARKS.md, "The hybrid's polish on long paths"). The default's search
+#: without free knots takes `AUTO_HS_ITERATIONS`.
+SLSQP_UP_TO, AUTO_HS_ITERATIONS = 16, 10_000
 
 
 def stop_here(runs, **replaced) -> Run:
@@ -202,13 +206,19 @@ def within_position_limits(problem: Problem, result: Run) -> Run:
 
 
 def search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Run:
-    """Harmony Search, then SLSQP (IPOPT beyond `SLSQP_UP_TO` via-points) from its best: the
-    better point, with the local solver's verdict and both solvers' counts."""
+    """Harmony Search, then SLSQP (the long-path solve beyond `SLSQP_UP_TO` via-points) from
+    its best: the better point, with the local solver's verdict and both solvers' counts
+    (``settings["sqp_iterations"]``: the polish's iterations, whichever solver made them)."""
     result = harmony_search(problem, settings, time_limit=time_limit, progress=progress)
     if result.interrupted:
         return result
-    polish = solve_sqp if problem.n_points <= SLSQP_UP_TO else ipopt_or_native()
-    polished = polish(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
+    if problem.n_points <= SLSQP_UP_TO:
+        polished = solve_sqp(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
+    else:
+        polish = solve_long_path(problem, result.x)
+        polished = dataclasses.replace(
+            polish, nit=polish.nit + result.nit, nfev=polish.nfev + result.nfev, seed=result.seed
+        )
     keep = best_of((polished, result))
     return Run(
         problem,
