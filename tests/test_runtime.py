@@ -167,9 +167,23 @@ IPOPT_SOLVE = textwrap.dedent(
     import numpy as np, hstraj
     rng = np.random.default_rng(0)
     problem = hstraj.Problem(np.cumsum(rng.uniform(-30, 30, size=(600, 7)), axis=0), 100.0, 60.0, 70.0)
-    from hstraj._ipopt import IpoptSolver
-    solver = IpoptSolver(problem)  # built before the signal: the test is of the solve
-    print("started", flush=True)
+    from hstraj import _ipopt
+
+    class AnnouncingFlag:
+        # The Ctrl-C flag as IPOPT's iteration callback reads it: "started" at its first read,
+        # after IPOPT's first iteration, so the parent signals a solve that is running.
+        def __init__(self, flag):
+            self.flag, self.told = flag, False
+
+        def __getitem__(self, i):
+            if not self.told:
+                print("started", flush=True)
+                self.told = True
+            return self.flag[i]
+
+    real = _ipopt._stop_request
+    _ipopt._stop_request = lambda n_x, n_g, n_p, flag: real(n_x, n_g, n_p, AnnouncingFlag(flag))
+    solver = _ipopt.IpoptSolver(problem)
     # A back end returns a Ctrl-C as a status: the point IPOPT reached, not its start (it
     # made iterations; their first iterates can be longer than the start, so the total time
     # says nothing yet). `solve` alone raises.
@@ -183,12 +197,9 @@ def test_ctrl_c_stops_an_ipopt_solve_with_its_point():
     child = subprocess.Popen(
         [sys.executable, "-c", IPOPT_SOLVE], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
-    assert child.stdout.readline().strip() == "started"
-    time.sleep(0.5)  # about 8 IPOPT iterations here; the whole solve takes about 2 s
-    child.send_signal(signal.SIGINT)
+    assert child.stdout.readline().strip() == "started"  # IPOPT made its first iteration
+    child.send_signal(signal.SIGINT)  # the whole solve takes about 2 s (40 iterations)
     out, err = child.communicate(timeout=60)
-    if out.split()[:1] == ["converged"]:
-        pytest.skip("the solve ended before the signal (a fast machine)")
     assert out.split() == ["interrupted", "True", "True"], (out, err[-500:])
     assert child.returncode == 0 and "KeyboardInterrupt" not in err, err[-500:]
     assert "WARNING" not in err  # casadi's own interrupt path is not taken
