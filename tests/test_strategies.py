@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from hstraj import _solve, _sqp, _strategies
+from hstraj import _hs, _solve, _sqp, _strategies
 from hstraj._result import Result
 from hstraj._run import Run, Status
 
@@ -149,14 +149,28 @@ def test_an_interrupted_search_is_not_polished(monkeypatch):
     assert not sqp.calls
 
 
-def test_the_small_portfolio_stops_at_an_interrupted_slsqp_with_its_point(monkeypatch):
+def test_the_small_portfolio_stops_at_an_interrupted_slsqp_with_the_better_point(monkeypatch):
+    # The search runs beside the first SLSQP solve; an interrupted SLSQP stops it, and the
+    # better of the two points is returned, interrupted, with no polish.
     problem = hstraj.paper_problem()
+    best = hstraj.solve(problem).x
     direct = scripted(problem, problem.naive_start(), status=Status.INTERRUPTED, nit=2)
-    search = Calls()
-    monkeypatch.setattr(_strategies, "solve_sqp", Calls(direct))
-    monkeypatch.setattr(_strategies, "harmony_search", search)
+    searched = scripted(problem, best * 1.2, method="hs", status=Status.COMPLETED, nit=10_000)
+    sqp = Calls(direct)
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    monkeypatch.setattr(_strategies, "harmony_search", Calls(searched))
     r = _strategies.auto_small(problem)
-    assert r.interrupted and r.method == "auto" and np.array_equal(r.x, direct.x) and not search.calls
+    assert r.interrupted and r.method == "auto" and np.array_equal(r.x, searched.x) and len(sqp.calls) == 1
+
+
+def test_a_search_in_the_background_stops_when_told_and_raises_its_errors_in_the_caller():
+    problem = hstraj.paper_problem()
+    search = _hs.InBackground(lambda: _hs.harmony_search(problem, hstraj.HarmonyConfig(iterations=10**9)))
+    search.stop()  # seen at the core's next poll (every 20 ms) as a Ctrl-C would be
+    run = search.result()
+    assert run.interrupted and run.feasible and 0 < run.nit < 10**9
+    with pytest.raises(ZeroDivisionError):
+        _hs.InBackground(lambda: 1 / 0).result()
 
 
 def test_the_guard_passes_an_interrupted_run_untouched(problem, monkeypatch):
@@ -223,3 +237,12 @@ def test_every_method_makes_frozen_options_from_its_own_keywords():
         with pytest.raises(dataclasses.FrozenInstanceError):
             options.x0 = 1
         assert method.keywords == method.options.KEYWORDS
+
+
+def test_within_one_thread_per_solve_the_background_work_runs_in_the_callers_thread():
+    import threading
+
+    here = threading.get_ident()
+    assert _hs.InBackground(threading.get_ident).result() != here  # a thread of its own
+    with _hs.one_thread_per_solve():
+        assert _hs.InBackground(threading.get_ident).result() == here

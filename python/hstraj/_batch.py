@@ -18,7 +18,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Union, cast
 
 from ._errors import invalid, shown, wrong_type
-from ._hs import stopped_by
+from ._hs import one_thread_per_solve, stopped_by
 from ._problem import Problem
 from ._result import Result
 from ._solve import METHODS, check_method, solve
@@ -40,13 +40,15 @@ POOL_START_UP = 0.6
 
 
 def _solve_batch(problems: Sequence[Problem], options: Dict[str, Any]) -> List[Outcome]:
-    """Runs in the worker: each problem's result, or the error it raised, in order."""
+    """Runs in the worker: each problem's result, or the error it raised, in order; each
+    solve on this thread alone (`one_thread_per_solve`: every worker has a core)."""
     outcomes: List[Outcome] = []
-    for problem in problems:
-        try:
-            outcomes.append(solve(problem, **options))
-        except Exception as err:  # noqa: BLE001 - returned in the problem's place, by design
-            outcomes.append(err)
+    with one_thread_per_solve():
+        for problem in problems:
+            try:
+                outcomes.append(solve(problem, **options))
+            except Exception as err:  # noqa: BLE001 - returned in the problem's place, by design
+                outcomes.append(err)
     return outcomes
 
 

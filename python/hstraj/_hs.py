@@ -7,7 +7,7 @@ import contextlib
 import dataclasses
 import threading
 import time
-from typing import Any, ClassVar, FrozenSet, Iterator, Mapping, Optional
+from typing import Any, Callable, ClassVar, FrozenSet, Iterator, Mapping, Optional, Tuple
 
 from ._core import HarmonyConfig, SearchRun
 from ._errors import wrong_type
@@ -68,6 +68,70 @@ def stopped_by(event: threading.Event) -> Iterator[None]:
         yield
     finally:
         _stop.event = None
+
+
+#: Set on a thread whose solves each get one core, no more (`one_thread_per_solve`).
+_serial = threading.local()
+
+
+@contextlib.contextmanager
+def one_thread_per_solve() -> Iterator[None]:
+    """Within it, `InBackground` runs its work in the calling thread, before returning: for
+    `solve_many`'s workers, where every core already has a solve of its own (a second
+    thread per solve there measured slower: 1,000 paper-size problems on 2 workers took
+    5.4-5.8 s against 5.3-5.4 s)."""
+    before = getattr(_serial, "on", False)
+    _serial.on = True
+    try:
+        yield
+    finally:
+        _serial.on = before
+
+
+class InBackground:
+    """`work` (a Harmony Search: the core releases the GIL while it runs) on a thread of its
+    own, beside what this thread does meanwhile (an SLSQP solve, say); `result` waits for its
+    run. `stop` stops its searches as a Ctrl-C would (`stopped_by`: signals reach only the
+    main thread), and a Ctrl-C during `result`'s wait does so too: the run is then
+    interrupted, with the best point so far. Within `one_thread_per_solve` the work is done
+    at once, in this thread."""
+
+    def __init__(self, work: Callable[[], Run]) -> None:
+        self._stop = threading.Event()
+        self._outcome: Optional[Tuple[Optional[Run], Optional[BaseException]]] = None
+        self._thread = threading.Thread(target=self._work, args=(work,), name="hstraj-search", daemon=True)
+        self._started = not getattr(_serial, "on", False)
+        if self._started:
+            self._thread.start()
+        else:
+            self._outcome = (work(), None)
+
+    def _work(self, work: Callable[[], Run]) -> None:
+        try:
+            with stopped_by(self._stop):
+                self._outcome = (work(), None)
+        except BaseException as err:  # noqa: BLE001 - raised again by `result`, in the caller's thread
+            self._outcome = (None, err)
+
+    def stop(self) -> None:
+        self._stop.set()
+
+    def result(self) -> Run:
+        interrupted = False
+        try:
+            if self._started:
+                self._thread.join()
+        except KeyboardInterrupt:
+            interrupted = True
+            self._stop.set()
+            self._thread.join()
+        assert self._outcome is not None
+        run, error = self._outcome
+        if error is not None:
+            raise error
+        assert run is not None
+        # A search that ended before it saw the stop still carries the Ctrl-C.
+        return dataclasses.replace(run, status=Status.INTERRUPTED) if interrupted else run
 
 
 def _as_run(problem: Problem, run: SearchRun, settings: dict, wall_time: float) -> Run:

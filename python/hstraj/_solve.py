@@ -166,9 +166,10 @@ def solve(
         (Harmony Search, then a local solver). Without free knots "hybrid" polishes the
         search's best with SLSQP (the native long-path solve beyond `AUTO_HS_UP_TO`
         via-points). With Harmony Search settings given and no method, "auto" is "hybrid"
-        with those settings. With free knots, the local methods and "hybrid" start from a continuation in the number of free knots (IPOPT at every
-        level, see `hstraj._continuation`): "hybrid" from Harmony Search's optimum of the
-        spline without free knots, "sqp" and "ipopt" from their own; "sqp" then polishes
+        with those settings. With free knots, the local methods and "hybrid" start from a
+        continuation in the number of free knots (see `hstraj._continuation`): "hybrid"
+        from Harmony Search's optimum of the spline without free knots, "sqp" and "ipopt"
+        from their own; "sqp" then polishes
         with SLSQP. "hs" searches the free positions too, its memory filled with the
         motion of a search of the spline without free knots (a tenth of the iterations).
     config : a `HarmonyConfig` with the Harmony Search settings; the keywords below

@@ -13,7 +13,7 @@ import time
 from . import _ipopt
 from ._continuation import continuation, insert_knots, interrupted_as
 from ._core import HarmonyConfig
-from ._hs import harmony_search
+from ._hs import InBackground, harmony_search
 from ._ipopt import solve_ipopt
 from ._native import NativeOptions, distinct_runs, solve_native
 from ._problem import Problem
@@ -240,17 +240,20 @@ def search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, pro
 
 def auto_small(problem: Problem) -> Run:
     """The better of SLSQP from the naive start and a short Harmony Search polished by
-    SLSQP (the search guards against the naive start's basin being a local optimum)."""
+    SLSQP (the search guards against the naive start's basin being a local optimum). The
+    search runs on a thread of its own beside the first SLSQP solve (the core releases the
+    GIL; SLSQP holds it): on the paper's problem 2.1 of the 6.9 ms in turn."""
     began = time.perf_counter()
-    runs = [solve_sqp(problem)]
-    for step in (
-        lambda: harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS)),
-        lambda: solve_sqp(problem, runs[1].x, nit=runs[1].nit, nfev=runs[1].nfev, seed=runs[1].seed),
-    ):
-        if runs[-1].interrupted:
-            return stop_here(runs, method="auto", wall_time=time.perf_counter() - began)
-        runs.append(step())
-    direct, searched, polished = runs
+    search = InBackground(lambda: harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS)))
+    direct = solve_sqp(problem)
+    if direct.interrupted:
+        search.stop()
+    searched = search.result()
+    if direct.interrupted or searched.interrupted:
+        return stop_here((direct, searched), method="auto", wall_time=time.perf_counter() - began)
+    polished = solve_sqp(problem, searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
+    if polished.interrupted:
+        return stop_here((direct, searched, polished), method="auto", wall_time=time.perf_counter() - began)
     best = best_of((direct, polished))
     return Run(
         problem,
@@ -263,7 +266,7 @@ def auto_small(problem: Problem) -> Run:
         history_iterations=searched.history_iterations,
         seed=searched.seed,
         wall_time=time.perf_counter() - began,
-        status=Status.INTERRUPTED if polished.interrupted else best.status,
+        status=best.status,
         settings={"strategy": "best of SLSQP (naive start) and Harmony Search then SLSQP", **searched.settings},
     )
 
