@@ -52,11 +52,13 @@ class Result(Run):
         The solution: the interval times between consecutive knots (s), then (with free
         knots) the free positions, row by row. `intervals` and `free_positions` are views.
     method : str
-        ``"hs"``, ``"sqp"`` or ``"hybrid"``.
+        The method of `solve` that made it (``"auto"``, ``"hs"``, ``"sqp"``, ``"ipopt"``,
+        ``"hybrid"``); a run in `runs` is named by its back end.
     status : Status
-        Why the solve ended: completed, time_limit, interrupted (Harmony Search), converged,
-        stopped (SLSQP; for ``"hybrid"``, its polish), infeasible (a local solver met its
-        tolerance at a point outside a limit; never reported as converged).
+        Why the solve ended: completed, time_limit (Harmony Search), interrupted (Ctrl-C,
+        any method), converged, stopped (a local solver; for ``"hybrid"``, its polish),
+        infeasible (a local solver met its tolerance at a point outside a limit; never
+        reported as converged).
     message : str
         A description of the cause of the termination.
     nit : int

@@ -27,9 +27,9 @@ class Status(str, enum.Enum):
     TIME_LIMIT = "time_limit"
     #: Stopped by Ctrl-C (the result is the best point found until then).
     INTERRUPTED = "interrupted"
-    #: SLSQP met its tolerance (``"sqp"``, and the polish of ``"hybrid"``).
+    #: A local solver (SLSQP, IPOPT, the native method) met its tolerance.
     CONVERGED = "converged"
-    #: SLSQP stopped without converging (iteration limit, failed line search).
+    #: A local solver stopped without converging (iteration limit, failed line search).
     STOPPED = "stopped"
     #: A local solver met its tolerance at a point outside a limit (SLSQP stalled outside a
     #: position limit, say): never a success. `Result` sets it in place of
