@@ -246,3 +246,18 @@ def test_within_one_thread_per_solve_the_background_work_runs_in_the_callers_thr
     assert _hs.InBackground(threading.get_ident).result() != here  # a thread of its own
     with _hs.one_thread_per_solve():
         assert _hs.InBackground(threading.get_ident).result() == here
+
+
+def test_a_ctrl_c_while_ipopts_model_is_built_gives_the_start_as_the_result(monkeypatch):
+    from hstraj import _ipopt
+
+    def interrupted_build(*args, **kwargs):
+        raise KeyboardInterrupt  # where casadi's build returns to Python with a Ctrl-C pending
+
+    problem = hstraj.paper_problem()
+    monkeypatch.setattr(_ipopt, "IpoptSolver", interrupted_build)
+    with pytest.raises(KeyboardInterrupt) as caught:
+        hstraj.solve(problem, "ipopt")
+    result = caught.value.result
+    assert result.status == Status.INTERRUPTED and result.feasible and "model" in result.message
+    assert result.total_time == pytest.approx(problem.naive_start().sum())

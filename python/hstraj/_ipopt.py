@@ -372,5 +372,25 @@ class IpoptSolver:
 
 def solve_ipopt(problem: Problem, x0, **counts) -> Run:
     """IPOPT from `x0`: the intervals, or the intervals then the free positions (see
-    `IpoptSolver.solve`)."""
-    return IpoptSolver(problem).solve(problem.decision_vector(x0), **counts)
+    `IpoptSolver.solve`). A Ctrl-C while casadi builds the model (up to 0.07 s at 256
+    via-points x 7 joints; it arrives when the build ends) gives the start, scaled to
+    feasibility, interrupted."""
+    z0 = problem.decision_vector(x0)
+    began = time.perf_counter()
+    try:
+        solver = IpoptSolver(problem)
+    except KeyboardInterrupt:
+        floor = INTERVAL_FLOOR * float(np.mean(z0[: problem.n_intervals]))
+        z = problem._core.rescale_to_limits(np.ascontiguousarray(z0), floor)
+        return Run(
+            problem,
+            z0 if z is None else z,
+            method="ipopt",
+            status=Status.INTERRUPTED,
+            message="IPOPT: interrupted (Ctrl-C) while its model was built; the start",
+            nit=counts.get("nit", 0),
+            nfev=counts.get("nfev", 0),
+            seed=counts.get("seed"),
+            wall_time=time.perf_counter() - began,
+        )
+    return solver.solve(z0, **counts)
