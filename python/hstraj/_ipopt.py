@@ -287,6 +287,12 @@ class IpoptOptions:
     wall_time_per_variable: float = WALL_TIME_PER_VARIABLE
 
 
+def interval_floor(problem: Problem, z0: np.ndarray) -> float:
+    """The smallest interval IPOPT may take from the start `z0`: `INTERVAL_FLOOR` times its
+    mean interval."""
+    return INTERVAL_FLOOR * float(np.mean(z0[: problem.n_intervals]))
+
+
 class IpoptSolver:
     """IPOPT on the simultaneous formulation of one problem, built once for many starts,
     with `options`."""
@@ -336,7 +342,7 @@ class IpoptSolver:
         start = model.start(z0)
         if start is None:
             raise NumericalRangeError("x0: the spline at this start is not finite", quantity="x0")
-        floor = INTERVAL_FLOOR * float(np.mean(z0[:nh]))
+        floor = interval_floor(problem, z0)
         lbx, ubx = model.bounds(floor)
         start[:nh] = np.maximum(start[:nh], floor)
         unit = float(problem._core.objective(z0))
@@ -380,7 +386,7 @@ def solve_ipopt(problem: Problem, x0, **counts) -> Run:
     try:
         solver = IpoptSolver(problem)
     except KeyboardInterrupt:
-        floor = INTERVAL_FLOOR * float(np.mean(z0[: problem.n_intervals]))
+        floor = interval_floor(problem, z0)
         z = problem._core.rescale_to_limits(np.ascontiguousarray(z0), floor)
         return Run(
             problem,
