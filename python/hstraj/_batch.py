@@ -321,16 +321,13 @@ def _run_round(
     started, unless the pool is its own (`_own_pool` then terminates it: a cancelled task of
     a pool that breaks made Python 3.11's pool print InvalidStateError)."""
     owned = through is not None or stop is not None
-    futures: Dict["Future[Any]", int] = {
-        (
-            pool.submit(_solve_batch_to_file, batches[start], options, through)
-            if through is not None
-            else pool.submit(_solve_batch_stoppable, batches[start], options, stop)
-            if stop is not None
-            else pool.submit(_solve_batch, batches[start], options)
-        ): start
-        for start in starts
-    }
+    task: Any = _solve_batch
+    extra: tuple = ()
+    if through is not None:
+        task, extra = _solve_batch_to_file, (through,)
+    elif stop is not None:
+        task, extra = _solve_batch_stoppable, (stop,)
+    futures: Dict["Future[Any]", int] = {pool.submit(task, batches[start], options, *extra): start for start in starts}
     lost: List[int] = []
     try:
         for future in as_completed(futures):

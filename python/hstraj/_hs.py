@@ -99,12 +99,12 @@ class InBackground:
     def __init__(self, work: Callable[[], Run]) -> None:
         self._stop = threading.Event()
         self._outcome: Optional[Tuple[Optional[Run], Optional[BaseException]]] = None
-        self._thread = threading.Thread(target=self._work, args=(work,), name="hstraj-search", daemon=True)
-        self._started = not getattr(_serial, "on", False)
-        if self._started:
-            self._thread.start()
-        else:
+        self._thread: Optional[threading.Thread] = None
+        if getattr(_serial, "on", False):
             self._outcome = (work(), None)
+        else:
+            self._thread = threading.Thread(target=self._work, args=(work,), name="hstraj-search", daemon=True)
+            self._thread.start()
 
     def _work(self, work: Callable[[], Run]) -> None:
         try:
@@ -118,13 +118,13 @@ class InBackground:
 
     def result(self) -> Run:
         interrupted = False
-        try:
-            if self._started:
+        if self._thread is not None:
+            try:
                 self._thread.join()
-        except KeyboardInterrupt:
-            interrupted = True
-            self._stop.set()
-            self._thread.join()
+            except KeyboardInterrupt:
+                interrupted = True
+                self._stop.set()
+                self._thread.join()
         assert self._outcome is not None
         run, error = self._outcome
         if error is not None:

@@ -43,10 +43,10 @@ def solve_sqp(
 ) -> Run:
     """SLSQP from `x0` (default `Problem.naive_start`) over every interval time and free position.
     `nit` and `nfev` are added to the counts of the run (the hybrid passes Harmony
-    Search's); `options` are SLSQP's (`POLISH`: one short pass). A Ctrl-C ends it with the best point of
-    the passes before, interrupted (SciPy's SLSQP has no way to stop within a pass and
-    return its iterate: the Ctrl-C's exception is raised inside it), or the point it last
-    evaluated, rescaled to the kinematic limits, where that ranks first."""
+    Search's); `options` are SLSQP's (`POLISH`: one short pass). A Ctrl-C ends it with the
+    best point of the passes before, interrupted (SciPy's SLSQP has no way to stop within a
+    pass and return its iterate: the Ctrl-C's exception is raised inside it), or the point
+    it last evaluated, rescaled to the kinematic limits, where that ranks first."""
     core = problem._core
     start = problem.naive_start() if x0 is None else problem.decision_vector(x0)
     n = problem.n_intervals
