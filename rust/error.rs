@@ -80,6 +80,10 @@ pub enum HstrajError {
     /// A lower bound that is not below its upper bound.
     #[error("{quantity}{index} = {value} must be below {upper_quantity}{index} = {upper}")]
     NotBelow { quantity: &'static str, index: Index, value: f64, upper_quantity: &'static str, upper: f64 },
+    /// A value whose magnitude exceeds its limit (a start velocity above the joint's
+    /// velocity limit, say).
+    #[error("{quantity}{index} = {value} exceeds {limit_quantity}{index} = {limit} in magnitude")]
+    AboveLimit { quantity: &'static str, index: Index, value: f64, limit_quantity: &'static str, limit: f64 },
     /// A name that is not one of the choices.
     #[error("{quantity} must be one of {choices}, got '{got}'")]
     UnknownName { quantity: &'static str, choices: &'static str, got: String },
@@ -119,6 +123,7 @@ impl HstrajError {
             | HstrajError::OutOfRange { quantity, .. }
             | HstrajError::IntegerOutOfRange { quantity, .. }
             | HstrajError::NotBelow { quantity, .. }
+            | HstrajError::AboveLimit { quantity, .. }
             | HstrajError::UnknownName { quantity, .. }
             | HstrajError::Mismatch { quantity, .. }
             | HstrajError::Infeasible { quantity, .. } => Some(quantity),
@@ -134,6 +139,7 @@ impl HstrajError {
             | HstrajError::NotPositive { index, .. }
             | HstrajError::OutOfRange { index, .. }
             | HstrajError::NotBelow { index, .. }
+            | HstrajError::AboveLimit { index, .. }
             | HstrajError::OutsideTimeRange { index, .. }
             | HstrajError::Infeasible { index, .. } => *index,
             _ => Index::None,
@@ -147,6 +153,7 @@ impl HstrajError {
             | HstrajError::NotPositive { value, .. }
             | HstrajError::OutOfRange { value, .. }
             | HstrajError::NotBelow { value, .. }
+            | HstrajError::AboveLimit { value, .. }
             | HstrajError::OutsideTimeRange { value, .. } => Some(*value),
             HstrajError::TooLarge(request) => Some(request.value),
             HstrajError::IntegerOutOfRange { value, .. } => Some(*value as f64),

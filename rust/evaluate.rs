@@ -148,19 +148,21 @@ pub fn rank_key(violation: f64, objective: f64) -> (f64, f64) {
     (if violation > FEASIBILITY_TOLERANCE { violation } else { 0.0 }, objective)
 }
 
-/// The knot constants and differences of a candidate: the problem's own when `free` is empty
-/// (the paper's spline, or the default free positions), else filled into the buffers.
+/// The knot constants and differences of a candidate at intervals `h`: the problem's own
+/// when `free` is empty (the paper's spline, or the default free positions) and the motion
+/// starts and ends at rest, else filled into the buffers (`Problem::fill_knots`).
 #[inline]
 fn select_knots<'a>(
     problem: &'a Problem,
     free: &[f64],
+    h: &[f64],
     constants: &'a mut [f64],
     differences: &'a mut [f64],
 ) -> (&'a [f64], &'a [f64]) {
-    if free.is_empty() {
+    if free.is_empty() && problem.end_states().is_none() {
         problem.knots()
     } else {
-        problem.fill_knots(free, constants, differences);
+        problem.fill_knots(free, h, constants, differences);
         (constants, differences)
     }
 }
@@ -182,22 +184,25 @@ pub struct Evaluator {
     /// One joint's knots, for the position range.
     joint_positions: Vec<f64>,
     joint_accelerations: Vec<f64>,
+    /// A shape times a trial scale (end states: `scale_numerically`).
+    scaled: Vec<f64>,
     peaks: Peaks,
 }
 
 impl Evaluator {
     pub fn new(problem: &Problem) -> Evaluator {
         let (n, nj) = (problem.n_knots(), problem.n_joints());
-        let with_free = problem.n_free() > 0;
+        let own_knots = problem.n_free() > 0 || problem.end_states().is_some();
         Evaluator {
             system: SplineSystem::new(n),
-            constants: vec![0.0; if with_free { n * nj } else { 0 }],
-            differences: vec![0.0; if with_free { (n - 1) * nj } else { 0 }],
+            constants: vec![0.0; if own_knots { n * nj } else { 0 }],
+            differences: vec![0.0; if own_knots { (n - 1) * nj } else { 0 }],
             positions: vec![0.0; n * problem.n_joints()],
             accelerations: vec![0.0; n * problem.n_joints()],
             buffers: PeakBuffers::new(problem.n_joints()),
             joint_positions: vec![0.0; n],
             joint_accelerations: vec![0.0; n],
+            scaled: vec![0.0; if problem.end_states().is_some() { n - 1 } else { 0 }],
             peaks: Peaks {
                 joints: vec![JointPeaks::default(); problem.n_joints()],
                 position_range: vec![(0.0, 0.0); problem.n_joints()],
@@ -230,8 +235,13 @@ impl Evaluator {
     #[inline]
     fn solve(&mut self, problem: &Problem, h: &[f64], free: &[f64]) {
         self.system.factor(h);
-        let knots = select_knots(problem, free, &mut self.constants, &mut self.differences);
+        let knots = select_knots(problem, free, h, &mut self.constants, &mut self.differences);
+        // `Problem::solve_spline` written out: through it a candidate took 5% longer (criterion
+        // side by side, 216 against 204 ns; BENCHMARKS.md, "Motions in motion").
         self.system.solve(problem.n_joints(), knots, h, &mut self.positions, &mut self.accelerations);
+        if let Some(ends) = problem.end_states() {
+            ends.set_accelerations(problem.n_joints(), &mut self.accelerations);
+        }
         self.buffers.compute(h, self.system.inverse_intervals(), &self.positions, &self.accelerations);
     }
 
@@ -266,6 +276,9 @@ impl Evaluator {
 
     /// The shape `d` scaled to its best feasible duration, and its objective.
     pub fn score(&mut self, problem: &Problem, shape: &[f64], free: &[f64]) -> Score {
+        if problem.end_states().is_some() {
+            return self.scale_numerically(problem, shape, free);
+        }
         let summary = self.summary(problem, shape, free);
         let scale = summary.velocity.max(summary.acceleration.sqrt()).max(summary.jerk.cbrt());
         let objective = problem.objective();
@@ -286,6 +299,143 @@ impl Evaluator {
             Score { scale, total_time, objective: value, violation: summary.violation }
         } else {
             Score::WORST
+        }
+    }
+
+    /// The largest peak-to-limit ratio (over joints, velocity, acceleration and jerk) of
+    /// the shape times `scale`, with the spline left in the buffers; NaN counts as infinite.
+    fn kinematic_ratio(&mut self, problem: &Problem, shape: &[f64], free: &[f64], scale: f64) -> f64 {
+        let mut scaled = std::mem::take(&mut self.scaled);
+        for (out, &d) in scaled.iter_mut().zip(shape) {
+            *out = d * scale;
+        }
+        self.solve(problem, &scaled, free);
+        self.scaled = scaled;
+        let [velocity, acceleration, jerk] = max_ratios(problem, &self.buffers, true);
+        let ratio = velocity.max(acceleration).max(jerk);
+        if ratio.is_nan() {
+            f64::INFINITY
+        } else {
+            ratio
+        }
+    }
+
+    /// `score` for a motion with given end states, where time scaling does not hold (`ends`):
+    /// the smallest scale at which the shape keeps every kinematic limit, found by bracketing
+    /// and regula falsi (Illinois) in the logarithm of the scale. The bracket starts from the
+    /// scale time scaling would give (`max(V, sqrt A, cbrt J)` of the shape itself) and
+    /// steps down or up by constant factors; of the scales at which the shape is feasible
+    /// it finds the lower end of the range that the steps reached first (the feasible scales
+    /// of a moving end need not be one range: too long a first interval carries the start
+    /// velocity too far). With a jerk weight, the feasible scale that is best on the
+    /// objective among it and its multiples by 1.1 while they improve. Position limits are
+    /// checked at that scale (positions move with it here).
+    fn scale_numerically(&mut self, problem: &Problem, shape: &[f64], free: &[f64]) -> Score {
+        const STEPS: usize = 80;
+        let summary = self.summary(problem, shape, free);
+        let guess = summary.velocity.max(summary.acceleration.sqrt()).max(summary.jerk.cbrt());
+        if !(guess.is_finite() && guess > 0.0) {
+            return Score::WORST;
+        }
+        let excess =
+            |evaluator: &mut Evaluator, scale: f64| evaluator.kinematic_ratio(problem, shape, free, scale) - 1.0;
+        // (log scale, excess) at an infeasible and at a feasible end of the bracket.
+        let mut scale = guess;
+        let mut value = excess(self, scale);
+        let (mut infeasible, mut feasible);
+        if value <= 0.0 {
+            feasible = (scale.ln(), value);
+            infeasible = feasible;
+            for _ in 0..STEPS {
+                scale *= 0.7;
+                value = excess(self, scale);
+                if value > 0.0 {
+                    infeasible = (scale.ln(), value);
+                    break;
+                }
+                feasible = (scale.ln(), value);
+            }
+        } else {
+            infeasible = (scale.ln(), value);
+            feasible = infeasible;
+            for _ in 0..STEPS {
+                scale *= 1.5;
+                value = excess(self, scale);
+                if value <= 0.0 {
+                    feasible = (scale.ln(), value);
+                    break;
+                }
+                infeasible = (scale.ln(), value);
+            }
+            if feasible.1 > 0.0 || !value.is_finite() {
+                return Score::WORST;
+            }
+        }
+        if infeasible.1 > 0.0 && infeasible.1.is_finite() {
+            // Illinois: the end kept twice in a row has its value halved.
+            let mut kept = 0i8;
+            for _ in 0..STEPS {
+                if feasible.1 > -1e-12 || feasible.0 - infeasible.0 < 1e-13 {
+                    break;
+                }
+                let secant = feasible.0 - feasible.1 * (feasible.0 - infeasible.0) / (feasible.1 - infeasible.1);
+                let middle = 0.5 * (feasible.0 + infeasible.0);
+                let u =
+                    if secant.is_finite() && secant > infeasible.0 && secant < feasible.0 { secant } else { middle };
+                let v = excess(self, u.exp());
+                if v <= 0.0 {
+                    feasible = (u, v);
+                    infeasible.1 *= if kept == 1 { 0.5 } else { 1.0 };
+                    kept = 1;
+                } else {
+                    infeasible = (u, v);
+                    feasible.1 *= if kept == -1 { 0.5 } else { 1.0 };
+                    kept = -1;
+                }
+            }
+        }
+        let mut scale = feasible.0.exp();
+        let mut value = self.objective_at_scale(problem, shape, free, scale);
+        if !problem.objective().is_minimum_time() {
+            for _ in 0..STEPS {
+                let longer = scale * 1.1;
+                let longer_value = self.objective_at_scale(problem, shape, free, longer);
+                // (`>=` would keep a NaN going.)
+                if longer_value.partial_cmp(&value) != Some(std::cmp::Ordering::Less) {
+                    break;
+                }
+                (scale, value) = (longer, longer_value);
+            }
+        }
+        let kinematic = self.kinematic_ratio(problem, shape, free, scale);
+        let mut violation = 0.0f64;
+        if let Some(limits) = problem.position_limits() {
+            let scaled = std::mem::take(&mut self.scaled);
+            for j in 0..problem.n_joints() {
+                let range = self.position_range(problem, j, &scaled);
+                violation = violation.max(overshoot(limits, j, range));
+            }
+            self.scaled = scaled;
+        }
+        let total_time = summary.duration * scale;
+        if total_time.is_finite() && value.is_finite() && kinematic <= 1.0 && violation.is_finite() {
+            Score { scale, total_time, objective: value, violation }
+        } else {
+            Score::WORST
+        }
+    }
+
+    /// The objective at the shape times `scale` (`objective_at`), the spline in the buffers;
+    /// infinite where a kinematic limit does not hold there.
+    fn objective_at_scale(&mut self, problem: &Problem, shape: &[f64], free: &[f64], scale: f64) -> f64 {
+        let o = problem.objective();
+        let ratio = self.kinematic_ratio(problem, shape, free, scale);
+        let jerk: f64 = self.buffers.jerk_squared_integral[..problem.n_joints()].iter().sum();
+        let time = o.time_weight * problem.n_joints() as f64 * self.scaled.iter().sum::<f64>();
+        if ratio <= 1.0 {
+            time + o.jerk_weight * jerk
+        } else {
+            f64::INFINITY
         }
     }
 
@@ -322,12 +472,16 @@ impl Evaluator {
     /// are computed.
     #[inline]
     pub fn rank_if_better(&mut self, problem: &Problem, shape: &[f64], free: &[f64], cutoff: &Rank) -> Option<Rank> {
-        if !problem.objective().is_minimum_time() || problem.position_limits().is_some() || cutoff.violation != 0.0 {
+        if !problem.objective().is_minimum_time()
+            || problem.position_limits().is_some()
+            || problem.end_states().is_some()
+            || cutoff.violation != 0.0
+        {
             let rank = self.rank(problem, shape, free);
             return rank.better_than(cutoff).then_some(rank);
         }
         self.system.factor(shape);
-        let (constants, differences) = select_knots(problem, free, &mut self.constants, &mut self.differences);
+        let (constants, differences) = select_knots(problem, free, shape, &mut self.constants, &mut self.differences);
         self.system.solve_accelerations(problem.n_joints(), differences, &mut self.accelerations);
         let inv_h = self.system.inverse_intervals();
         self.buffers.compute_acceleration_and_jerk(shape, inv_h, &self.accelerations);
@@ -355,7 +509,7 @@ impl Evaluator {
     /// a candidate's time).
     #[inline]
     pub fn rank(&mut self, problem: &Problem, shape: &[f64], free: &[f64]) -> Rank {
-        if !problem.objective().is_minimum_time() {
+        if !problem.objective().is_minimum_time() || problem.end_states().is_some() {
             let s = self.score(problem, shape, free);
             return Rank { key: s.objective, violation: s.violation };
         }

@@ -88,8 +88,9 @@ pub fn insert_knots(
     if target.n_joints() != source.n_joints()
         || target.n_points() != source.n_points()
         || (0..source.n_joints()).any(|j| target.joint_waypoints(j) != source.joint_waypoints(j))
+        || target.end_states() != source.end_states()
     {
-        return Err(mismatch("must have the same via-points and joints as the motion's problem"));
+        return Err(mismatch("must have the same via-points, joints and end states as the motion's problem"));
     }
     let (have, want) = (source.free_knots(), target.free_knots());
     if have.iter().zip(want).any(|(h, w)| w < h) {

@@ -5,7 +5,8 @@
 //!
 //! - `real`, `error`: the number type (f64 or a dual number) and the typed errors;
 //! - `spline`, `peaks`: leaf kernels over slices (the tridiagonal spline solve, exact peaks);
-//! - `problem`: validated via-points, limits and objective;
+//! - `ends`: given velocity and acceleration at the two ends (the extra knots' constants);
+//! - `problem`: validated via-points, limits, end states and objective;
 //! - `evaluate`: the allocation-free evaluator of a candidate (peaks, time scaling, rank);
 //! - `nlp`: the objective, constraint vector and their exact derivatives, for SLSQP;
 //! - `harmony`: generic Harmony Search over any `Fitness` (it knows nothing of splines);
@@ -15,6 +16,7 @@
 //! The core is pure Rust (no Python needed for `cargo test` / `cargo bench`); the pyo3
 //! binding lives behind the `python` feature in `python/`.
 
+pub mod ends;
 pub mod error;
 pub mod evaluate;
 pub mod harmony;

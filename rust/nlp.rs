@@ -50,10 +50,10 @@ impl<T: Real> Buffers<T> {
     /// The splines of every joint at `z = [h; free]`, into `all_positions`, `all_accelerations`.
     fn solve(&mut self, problem: &Problem, z: &[T]) {
         let (h, free) = z.split_at(problem.n_intervals());
-        problem.fill_knots(free, &mut self.constants, &mut self.differences);
+        problem.fill_knots(free, h, &mut self.constants, &mut self.differences);
         self.system.factor(h);
         let knots = (&self.constants[..], &self.differences[..]);
-        self.system.solve(problem.n_joints(), knots, h, &mut self.all_positions, &mut self.all_accelerations);
+        problem.solve_spline(&self.system, knots, h, &mut self.all_positions, &mut self.all_accelerations);
     }
 
     fn values(&mut self, problem: &Problem, z: &[T], out: &mut [T]) {

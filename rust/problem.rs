@@ -2,6 +2,7 @@
 //! objective weights. A `Problem` is validated once, at construction, so that everything
 //! downstream (spline, peaks, search) can assume finite, positive, well-shaped data.
 
+use crate::ends::EndStates;
 use crate::error::{check_finite, check_positive, HstrajError, Index, Result};
 use crate::peaks::{joint_position_range, PeakBuffers};
 use crate::real::Real;
@@ -74,6 +75,9 @@ pub struct Problem {
     /// `1 / limit` per joint, so the search multiplies instead of dividing.
     inverse_limits: Vec<[f64; 3]>,
     position_limits: Option<PositionLimits>,
+    /// Given end velocities and accelerations; `None` at rest (the paper's motion), which
+    /// keeps its arithmetic bit for bit.
+    end_states: Option<EndStates>,
     objective: Objective,
 }
 
@@ -158,6 +162,7 @@ impl Problem {
                 .map(|j| [1.0 / max_velocity[j], 1.0 / max_acceleration[j], 1.0 / max_jerk[j]])
                 .collect(),
             position_limits: None,
+            end_states: None,
             objective: Objective::default(),
         };
         problem.lay_out_knots();
@@ -267,18 +272,72 @@ impl Problem {
         out
     }
 
-    /// Knot-major constants and differences of a candidate with free positions `free`
-    /// (`(n_free, N)`, knot-major) into `constants` and `differences` (`n_knots * N` and one
-    /// row less). Generic so that dual numbers carry derivatives along the positions.
-    pub fn fill_knots<T: Real>(&self, free: &[T], constants: &mut [T], differences: &mut [T]) {
+    /// Knot-major constants and differences of a candidate with intervals `h` and free
+    /// positions `free` (`(n_free, N)`, knot-major; empty for the defaults) into `constants`
+    /// and `differences` (`n_knots * N` and one row less), the end states' terms included
+    /// (`ends`). Generic so that dual numbers carry derivatives along the intervals and the
+    /// positions. A problem at rest without free knots needs none of this: its constants
+    /// are `knots()`.
+    pub fn fill_knots<T: Real>(&self, free: &[T], h: &[T], constants: &mut [T], differences: &mut [T]) {
         let nj = self.n_joints;
         for (c, &value) in constants.iter_mut().zip(&self.knot_constants) {
             *c = T::from(value);
         }
-        for (f, &k) in self.free_knot_indices.iter().enumerate() {
-            constants[k * nj..(k + 1) * nj].copy_from_slice(&free[f * nj..(f + 1) * nj]);
+        if !free.is_empty() {
+            for (f, &k) in self.free_knot_indices.iter().enumerate() {
+                constants[k * nj..(k + 1) * nj].copy_from_slice(&free[f * nj..(f + 1) * nj]);
+            }
         }
         knot_differences(nj, constants, differences);
+        if let Some(ends) = &self.end_states {
+            ends.apply(nj, h, constants, differences);
+        }
+    }
+
+    /// Every joint's spline at intervals `h` from its knot constants (`fill_knots`, or
+    /// `knots()` at rest): `system.solve`, and the end knots' accelerations of the end
+    /// states. `system` must be factorised at `h`.
+    #[inline]
+    pub fn solve_spline<T: Real>(
+        &self,
+        system: &SplineSystem<T>,
+        knots: (&[T], &[T]),
+        h: &[T],
+        positions: &mut [T],
+        accelerations: &mut [T],
+    ) {
+        system.solve(self.n_joints, knots, h, positions, accelerations);
+        if let Some(ends) = &self.end_states {
+            ends.set_accelerations(self.n_joints, accelerations);
+        }
+    }
+
+    /// Sets the velocity and acceleration of every joint at the start and at the end (one
+    /// per joint each; the default is rest). Each must lie within its joint's limit
+    /// (`AboveLimit`), and a jerk-limited motion must be able to keep the velocity within
+    /// its limit from the start state and into the end state (`Infeasible`; `EndStates::check`).
+    /// All zero is the problem at rest, the same bits as without.
+    pub fn with_end_states(mut self, states: EndStates) -> Result<Problem> {
+        states.check(&self.max_velocity, &self.max_acceleration, &self.max_jerk)?;
+        self.end_states = if states.is_rest() { None } else { Some(states) };
+        self.check_end_positions()?;
+        self.check_arithmetic()?;
+        Ok(self)
+    }
+
+    /// With both end states and position limits, `EndStates::check_positions`.
+    fn check_end_positions(&self) -> Result<()> {
+        let (Some(ends), Some(limits)) = (&self.end_states, &self.position_limits) else { return Ok(()) };
+        let m = self.n_points;
+        let first: Vec<f64> = (0..self.n_joints).map(|j| self.waypoints[j * m]).collect();
+        let last: Vec<f64> = (0..self.n_joints).map(|j| self.waypoints[j * m + m - 1]).collect();
+        ends.check_positions(&limits.lower, &limits.upper, &first, &last, [&self.max_acceleration, &self.max_jerk])
+    }
+
+    /// The given end states; `None` at rest.
+    #[inline]
+    pub fn end_states(&self) -> Option<&EndStates> {
+        self.end_states.as_ref()
     }
 
     /// Adds joint position limits. Every via-point must lie within them.
@@ -322,6 +381,7 @@ impl Problem {
             }
         }
         self.position_limits = Some(PositionLimits { lower: lower.to_vec(), upper: upper.to_vec() });
+        self.check_end_positions()?;
         Ok(self)
     }
 
@@ -470,7 +530,9 @@ impl Problem {
         let mut system = SplineSystem::new(n);
         let (mut positions, mut accelerations) = (vec![0.0; n * nj], vec![0.0; n * nj]);
         system.factor(h);
-        system.solve(nj, self.knots(), h, &mut positions, &mut accelerations);
+        let (mut constants, mut differences) = (vec![0.0; n * nj], vec![0.0; (n - 1) * nj]);
+        self.fill_knots(&[], h, &mut constants, &mut differences);
+        self.solve_spline(&system, (&constants, &differences), h, &mut positions, &mut accelerations);
         let mut peaks = PeakBuffers::new(nj);
         peaks.compute(h, system.inverse_intervals(), &positions, &accelerations);
         let (mut q, mut a) = (vec![0.0; n], vec![0.0; n]);

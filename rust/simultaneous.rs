@@ -63,11 +63,22 @@ enum Position {
         h: usize,
         a: usize,
     },
+    /// `given + velocity h + acceleration h^2 / 3 + h^2 a / 6`: an extra knot next to an end
+    /// in motion (`ends`; `velocity` is the end velocity with its sign turned at the end).
+    MovingExtra {
+        given: f64,
+        velocity: f64,
+        acceleration: f64,
+        h: usize,
+        a: usize,
+    },
 }
 
 #[derive(Debug, Clone, Copy)]
 enum Acceleration {
     Zero,
+    /// An end knot's given acceleration (`ends`).
+    Given(f64),
     Local(usize),
 }
 
@@ -196,7 +207,7 @@ impl SimultaneousNlp {
             for (slot, &k) in knots.iter().enumerate() {
                 q[slot] = knot_position(problem, &layout, &mut locals, k, joint);
                 a[slot] = if k == 0 || k == n - 1 {
-                    Acceleration::Zero
+                    end_acceleration(problem, k, joint)
                 } else {
                     Acceleration::Local(locals.slot(layout.acceleration(k, joint)))
                 };
@@ -490,11 +501,16 @@ impl SimultaneousNlp {
                 Position::Given(v) => T::from(v),
                 Position::Local(p) => x[p],
                 Position::Extra { given, h, a } => (x[h] * x[h] * x[a]).div_const(6.0).shift(given),
+                Position::MovingExtra { given, velocity, acceleration, h, a } => {
+                    let hh = x[h] * x[h];
+                    (x[h].scale(velocity) + hh.scale(acceleration / 3.0) + (hh * x[a]).div_const(6.0)).shift(given)
+                }
             }
         };
         let acc = |slot: usize| -> T {
             match e.a[slot] {
                 Acceleration::Zero => T::from(0.0),
+                Acceleration::Given(value) => T::from(value),
                 Acceleration::Local(p) => x[p],
             }
         };
@@ -681,20 +697,35 @@ fn knot_position(problem: &Problem, layout: &Layout, locals: &mut Locals, k: usi
         KnotKind::Via(v) => Position::Given(waypoints[v]),
         KnotKind::Free(f) => Position::Local(locals.slot(layout.free + f * layout.n_joints + joint)),
         KnotKind::Extra => {
-            if k == 1 {
-                Position::Extra {
-                    given: waypoints[0],
-                    h: locals.slot(0),
-                    a: locals.slot(layout.acceleration(1, joint)),
-                }
-            } else {
-                Position::Extra {
-                    given: waypoints[m - 1],
-                    h: locals.slot(n - 2),
-                    a: locals.slot(layout.acceleration(n - 2, joint)),
-                }
+            let (given, interval) = if k == 1 { (waypoints[0], 0) } else { (waypoints[m - 1], n - 2) };
+            let (h, a) = (locals.slot(interval), locals.slot(layout.acceleration(k, joint)));
+            match problem.end_states() {
+                None => Position::Extra { given, h, a },
+                Some(ends) if k == 1 => Position::MovingExtra {
+                    given,
+                    velocity: ends.start_velocity[joint],
+                    acceleration: ends.start_acceleration[joint],
+                    h,
+                    a,
+                },
+                Some(ends) => Position::MovingExtra {
+                    given,
+                    velocity: -ends.end_velocity[joint],
+                    acceleration: ends.end_acceleration[joint],
+                    h,
+                    a,
+                },
             }
         }
+    }
+}
+
+/// The acceleration of end knot `k` (0 or `n - 1`) of `joint`: zero at rest, else given.
+fn end_acceleration(problem: &Problem, k: usize, joint: usize) -> Acceleration {
+    match problem.end_states() {
+        None => Acceleration::Zero,
+        Some(ends) if k == 0 => Acceleration::Given(ends.start_acceleration[joint]),
+        Some(ends) => Acceleration::Given(ends.end_acceleration[joint]),
     }
 }
 

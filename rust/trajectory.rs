@@ -38,17 +38,14 @@ impl Trajectory {
         problem.check_intervals(intervals)?;
         let (n, nj) = (problem.n_knots(), problem.n_joints());
         let (mut constants, mut differences) = (vec![0.0; n * nj], vec![0.0; (n - 1) * nj]);
-        if free.is_empty() {
-            constants.copy_from_slice(problem.knots().0);
-            differences.copy_from_slice(problem.knots().1);
-        } else {
+        if !free.is_empty() {
             problem.check_free_positions(free)?;
-            problem.fill_knots(free, &mut constants, &mut differences);
         }
+        problem.fill_knots(free, intervals, &mut constants, &mut differences);
         let mut system = SplineSystem::new(n);
         system.factor(intervals);
         let (mut positions, mut accelerations) = (vec![0.0; n * nj], vec![0.0; n * nj]);
-        system.solve(nj, (&constants, &differences), intervals, &mut positions, &mut accelerations);
+        problem.solve_spline(&system, (&constants, &differences), intervals, &mut positions, &mut accelerations);
         if positions.iter().chain(&accelerations).any(|v| !v.is_finite()) {
             return Err(HstrajError::Overflow("the spline at these intervals leaves the range of f64".into()));
         }

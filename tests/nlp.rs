@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::random_problem;
+use common::{random_problem, with_moving_ends};
 use hstraj::nlp::{constraint_count, NlpEvaluator};
 use hstraj::paper::paper_problem;
 use hstraj::Evaluator;
@@ -29,6 +29,12 @@ fn cases() -> Vec<(hstraj::Problem, Vec<f64>)> {
         z.extend(problem.default_free_positions().iter().enumerate().map(|(i, q)| q + 3.0 * ((i % 7) as f64 - 3.0)));
         out.push((problem, z));
     }
+    // In motion at both ends (`ends`), without and with free knots.
+    out.push((with_moving_ends(paper_problem(), 3), vec![0.3, 2.1, 3.0, 1.8, 0.4]));
+    let problem = with_moving_ends(random_problem(130, 3, 4).0, 4).with_free_knots(&[1, 0, 2]).unwrap();
+    let mut z: Vec<f64> = (0..problem.n_intervals()).map(|i| 0.5 + 0.1 * (i % 5) as f64).collect();
+    z.extend(problem.default_free_positions().iter().enumerate().map(|(i, q)| q + 3.0 * ((i % 7) as f64 - 3.0)));
+    out.push((problem, z));
     out
 }
 

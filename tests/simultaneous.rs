@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::random_problem;
+use common::{random_problem, with_moving_ends};
 use hstraj::paper::paper_problem;
 use hstraj::simultaneous::{certify_cubic, SimultaneousNlp};
 use hstraj::{Evaluator, Objective, Problem};
@@ -40,6 +40,16 @@ fn cases() -> Vec<(Problem, Vec<f64>)> {
         z.extend(problem.default_free_positions().iter().enumerate().map(|(i, q)| q + 3.0 * ((i % 7) as f64 - 3.0)));
         out.push((problem, z));
     }
+    // In motion at both ends (`ends`): without and with free knots and position limits.
+    // Their end intervals short: a long one carries the start velocity past its limit.
+    out.push((with_moving_ends(paper_problem(), 1), vec![0.1, 2.1, 3.0, 1.8, 0.1]));
+    let problem =
+        with_moving_ends(with_limits(random_problem(330, 3, 4).0, 5.0), 2).with_free_knots(&[1, 0, 2]).unwrap();
+    let mut z: Vec<f64> = (0..problem.n_intervals()).map(|i| 0.5 + 0.1 * (i % 5) as f64).collect();
+    let last = z.len() - 1;
+    (z[0], z[last]) = (0.02, 0.02);
+    z.extend(problem.default_free_positions().iter().enumerate().map(|(i, q)| q + 3.0 * ((i % 7) as f64 - 3.0)));
+    out.push((problem, z));
     out
 }
 
@@ -251,7 +261,13 @@ fn the_hessian_of_the_lagrangian_agrees_with_central_differences_of_its_gradient
             for r in 0..n {
                 let fd = (gp[r] - gm[r]) / (2.0 * step);
                 let exact = dense[r * n + k];
-                assert!((fd - exact).abs() <= 1e-5 * (1.0 + exact.abs()), "entry ({r}, {k}): {exact} vs {fd}");
+                // Besides the truncation, the rounding of the gradient over the step (large
+                // where a short end interval makes the gradient large).
+                let rounding = 1e-13 * gp[r].abs().max(gm[r].abs()) / step;
+                assert!(
+                    (fd - exact).abs() <= 1e-5 * (1.0 + exact.abs()) + rounding,
+                    "entry ({r}, {k}): {exact} vs {fd}"
+                );
             }
         }
     }

@@ -20,7 +20,7 @@ from ._paper import PAPER_RESULTS, paper_problem
 from ._problem import Problem
 from ._result import Result, Status
 from ._solve import solve
-from ._trajectory import Trajectory
+from ._trajectory import State, Trajectory
 
 __all__ = [
     "ArgumentTypeError",
@@ -37,6 +37,7 @@ __all__ = [
     "Problem",
     "Result",
     "Samples",
+    "State",
     "Score",
     "Status",
     "Trajectory",

@@ -62,7 +62,7 @@ def random_starts(problem: Problem, count: int, seed: int = 0) -> List[np.ndarra
     out = []
     for _ in range(count):
         free = rng.uniform(low, high, size=(problem.n_free, problem.n_joints))
-        h = problem.scale_to_limits(rng.uniform(0.2, 1.0, problem.n_intervals), free)
+        h = problem.start_intervals(rng.uniform(0.2, 1.0, problem.n_intervals), free)
         out.append(problem.variables(h, free))
     return out
 
@@ -82,17 +82,19 @@ def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List
         results.append(solve_sqp(level, z))
         if results[-1].feasible or results[-1].interrupted:
             break
-    results += [
-        Run(
-            level,
-            z,
-            method="continuation",
-            status=Status.STOPPED,
-            message="the previous level's motion with the new knots on it (no local solver improved on it)",
-        )
-        for z in insertions
-    ]
-    return results
+    return results + [carried(level, z) for z in insertions]
+
+
+def carried(level: Problem, z: np.ndarray) -> Run:
+    """The previous level's motion with the new knots on it (`z`), as a run of `level`: a
+    candidate of every level, so that no level ends worse than the one before."""
+    return Run(
+        level,
+        z,
+        method="continuation",
+        status=Status.STOPPED,
+        message="the previous level's motion with the new knots on it (no local solver improved on it)",
+    )
 
 
 def interrupted_as(
@@ -200,7 +202,10 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
             nfev += sum(r.nfev for r in results)
             if any(r.interrupted for r in results):
                 return stopped(best_of([best, *results]))
-            best = best_of(results)
+            # Last, so that a solve's end point as good wins: at rest the solves from these
+            # starts end no worse (the same optima on every benchmark problem with it and
+            # without); in motion at the ends they can (BENCHMARKS.md, "Motions in motion").
+            best = best_of([*results, carried(level, starts[1])])
             record.append(best.total_time)
     except KeyboardInterrupt:
         # The back ends return a Ctrl-C as an interrupted run; this is one that came in the

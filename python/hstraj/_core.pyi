@@ -253,7 +253,26 @@ class CoreProblem:
         time_weight: float = 1.0,
         jerk_weight: float = 0.0,
         free_knots: Optional[Sequence[int]] = None,
+        end_states: Optional[
+            Tuple[
+                npt.NDArray[np.float64],
+                npt.NDArray[np.float64],
+                npt.NDArray[np.float64],
+                npt.NDArray[np.float64],
+            ]
+        ] = None,
     ) -> "CoreProblem": ...
+    @property
+    def end_states(
+        self,
+    ) -> Optional[
+        Tuple[
+            npt.NDArray[np.float64],
+            npt.NDArray[np.float64],
+            npt.NDArray[np.float64],
+            npt.NDArray[np.float64],
+        ]
+    ]: ...
     @property
     def waypoints(self) -> npt.NDArray[np.float64]: ...
     @property

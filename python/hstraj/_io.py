@@ -4,7 +4,9 @@ A problem file holds ``waypoints`` (a list of rows, each a via-point with one va
 joint), ``max_velocity``, ``max_acceleration``, ``max_jerk`` (a list per joint, or one
 number for all), optionally ``min_position``, ``max_position``, ``time_weight``,
 ``jerk_weight``, ``free_knots`` (a count for every interval between via-points, or one per
-interval), ``joint_names``, ``units``, and a ``[solver]`` table with any keyword of `hstraj.solve`
+interval), ``start_velocity``, ``start_acceleration``, ``end_velocity``,
+``end_acceleration`` (per joint or one number; rest by default), ``joint_names``, ``units``,
+and a ``[solver]`` table with any keyword of `hstraj.solve`
 (``iterations``, ``seed``, ``method``, ``runs``, ``hms``, ``hmcr``, ``par``, ``bw``,
 ``variant``, ...).
 
@@ -21,7 +23,7 @@ from typing import Any, Dict, Tuple
 
 from ._errors import HstrajError, one_line, shown
 from ._files import parse_json, parse_toml, read_text
-from ._problem import PROBLEM_KEYS, REQUIRED_KEYS, Problem
+from ._problem import END_STATES, PROBLEM_KEYS, REQUIRED_KEYS, Problem
 from ._solve import SEARCH_KEYWORDS
 
 ROBOT_KEYS = {"urdf", "joint_limits"}
@@ -97,6 +99,7 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
                 free_knots=data.get("free_knots", 0),
                 jerk_weight=data.get("jerk_weight", 0.0),
                 joint_names=data.get("joint_names"),
+                **{key: data[key] for key in END_STATES if key in data},
             )
     except HstrajError as err:
         raise ProblemFileError(

@@ -9,7 +9,7 @@ import numpy as np
 
 from ._core import CoreProblem, Evaluation, Score
 from ._errors import invalid, shown, wrong_type
-from ._trajectory import Trajectory
+from ._trajectory import State, Trajectory
 from ._validate import as_float, as_float_array, as_int, as_joint_names, as_joint_vector
 
 __all__ = ["Evaluation", "Problem", "Score"]
@@ -40,11 +40,19 @@ class Problem:
     joint_names : sequence of str, optional
         One unique name per joint: labels for exports (`Trajectory.to_rosbag`,
         `to_joint_trajectory`, `to_csv`) and errors. `from_robot` sets them.
+    start_velocity, start_acceleration, end_velocity, end_acceleration : array (N,) or scalar
+        The state the motion starts from and ends in, per joint; the default 0 is rest (the
+        paper's motion). A motion interrupted at time t continues from
+        ``Problem.from_state(trajectory.state(t), ...)``. Each must lie within its joint's
+        limit, and a jerk-limited motion must be able to hold the velocity within its limit
+        from the start state (and into the end state). Time scaling does not hold for a motion
+        in motion: its searches find their time scale numerically, and are slower.
 
     Raises `InvalidArgumentError` (a `ValueError`) for a bad value, naming the quantity, the
-    joint and the value; `InfeasibleProblemError` when no motion exists (no joint moves, a
-    via-point outside the position limits); `NumericalRangeError` when the values are too
-    extreme for float64 arithmetic.
+    joint and the value (an end state beyond its limit, say); `InfeasibleProblemError` when no
+    motion exists (no joint moves, a via-point outside the position limits, a start state
+    whose acceleration carries the velocity past its limit); `NumericalRangeError` when the
+    values are too extreme for float64 arithmetic.
     """
 
     def __init__(
@@ -60,6 +68,10 @@ class Problem:
         jerk_weight: float = 0.0,
         free_knots=0,
         joint_names=None,
+        start_velocity=None,
+        start_acceleration=None,
+        end_velocity=None,
+        end_acceleration=None,
     ) -> None:
         points = as_float_array("waypoints", waypoints, 2)
         n = points.shape[1]
@@ -74,6 +86,17 @@ class Problem:
         def optional(name, value):
             return None if value is None else as_joint_vector(name, value, n)
 
+        states = {
+            "start_velocity": start_velocity,
+            "start_acceleration": start_acceleration,
+            "end_velocity": end_velocity,
+            "end_acceleration": end_acceleration,
+        }
+        end_states = None
+        if any(value is not None for value in states.values()):
+            v0, a0, ve, ae = (as_joint_vector(name, 0.0 if v is None else v, n) for name, v in states.items())
+            end_states = (v0, a0, ve, ae)
+
         self._core = CoreProblem(
             points,
             as_joint_vector("max_velocity", max_velocity, n),
@@ -84,6 +107,7 @@ class Problem:
             as_float("time_weight", time_weight),
             as_float("jerk_weight", jerk_weight),
             counts if any(counts) or np.ndim(free_knots) == 1 else None,
+            end_states,
         )
         # The core's validated copies, read once (read-only arrays).
         core = self._core
@@ -93,6 +117,8 @@ class Problem:
         self._max_jerk = core.max_jerk
         self._min_position = core.min_position
         self._max_position = core.max_position
+        # None at rest (zero states given are rest too: the core keeps none).
+        self._end_states = core.end_states
 
     @classmethod
     def from_robot(cls, waypoints, joint_names, *, urdf=None, joint_limits=None, **overrides) -> "Problem":
@@ -136,6 +162,71 @@ class Problem:
             )
         keywords = robot_limits(names, urdf=urdf, joint_limits=joint_limits, overrides=overrides)
         return cls(points, joint_names=names, **keywords)  # type: ignore[arg-type]
+
+    @classmethod
+    def from_state(cls, state: State, waypoints, max_velocity, max_acceleration, max_jerk, **keywords) -> "Problem":
+        """A motion that starts in `state` (`Trajectory.state`: its position is the first
+        via-point, its velocity and acceleration the start state) and passes through
+        `waypoints` (rows, the via-points after the start; the last is the goal).
+        `keywords` are `Problem`'s (``end_velocity=``, ``free_knots=``, limits...)."""
+        if not isinstance(state, State):
+            raise wrong_type(f"state must be an hstraj.State (Trajectory.state), got {type(state).__name__}", "state")
+        for name in ("start_velocity", "start_acceleration"):
+            if name in keywords:
+                raise wrong_type(f"from_state() takes {name} from the state, not as a keyword", name)
+        rest = as_float_array("waypoints", waypoints, 2)
+        if rest.shape[1] != state.position.shape[0]:
+            raise invalid(
+                f"waypoints must have {state.position.shape[0]} columns (the state's joints), got {rest.shape[1]}",
+                "waypoints",
+                value=rest.shape[1],
+            )
+        return cls(
+            np.vstack([state.position, rest]),
+            max_velocity,
+            max_acceleration,
+            max_jerk,
+            start_velocity=state.velocity,
+            start_acceleration=state.acceleration,
+            **keywords,
+        )
+
+    @classmethod
+    def continuing(cls, trajectory: Trajectory, t: float, **overrides) -> "Problem":
+        """The rest of `trajectory`'s motion as a problem of its own: from its state at time
+        `t` through the via-points it has not yet passed there (a via-point at `t` exactly
+        counts as passed), with its problem's limits, end state and settings. Each remaining
+        via-interval keeps its free-knot count (the one `t` lies in, its own). `overrides`
+        are keywords of `Problem` and win (``free_knots=``, ``max_velocity=``...): so a
+        motion interrupted at 3 s re-plans in one line,
+        ``solve(Problem.continuing(result.trajectory, 3.0))``."""
+        if not isinstance(trajectory, Trajectory):
+            raise wrong_type(f"trajectory must be an hstraj.Trajectory, got {type(trajectory).__name__}", "trajectory")
+        state = trajectory.state(t)
+        source = trajectory.problem
+        via_times = trajectory.knot_times[np.flatnonzero(source.knot_kinds == "via")]
+        remaining = np.flatnonzero(via_times > state.time)
+        if remaining.size == 0:
+            raise invalid(
+                f"t = {state.time} is the end of the motion ({trajectory.duration} s): no via-point remains",
+                "t",
+                value=state.time,
+            )
+        arguments = source._arguments()
+        counts = list(source.free_knots)[remaining[0] - 1 :]
+        arguments.update(
+            waypoints=np.vstack([state.position, source.waypoints[remaining]]),
+            free_knots=counts,
+            start_velocity=state.velocity,
+            start_acceleration=state.acceleration,
+        )
+        unknown = sorted(set(overrides) - PROBLEM_KEYWORDS - {"joint_names"})
+        if unknown:
+            raise wrong_type(
+                f"continuing() got an unexpected keyword {shown(unknown[0])} (it takes any keyword of Problem)",
+                unknown[0],
+            )
+        return cls(**{**arguments, **overrides})
 
     # -- description -------------------------------------------------------------------
     @property
@@ -211,6 +302,38 @@ class Problem:
     def max_position(self) -> Optional[np.ndarray]:
         return self._max_position
 
+    def _end_state(self, index: int) -> np.ndarray:
+        if self._end_states is None:
+            zeros = np.zeros(self.n_joints)
+            zeros.flags.writeable = False
+            return zeros
+        return self._end_states[index]
+
+    @property
+    def start_velocity(self) -> np.ndarray:
+        """Velocity per joint at the start (zeros at rest)."""
+        return self._end_state(0)
+
+    @property
+    def start_acceleration(self) -> np.ndarray:
+        """Acceleration per joint at the start (zeros at rest)."""
+        return self._end_state(1)
+
+    @property
+    def end_velocity(self) -> np.ndarray:
+        """Velocity per joint at the end (zeros at rest)."""
+        return self._end_state(2)
+
+    @property
+    def end_acceleration(self) -> np.ndarray:
+        """Acceleration per joint at the end (zeros at rest)."""
+        return self._end_state(3)
+
+    @property
+    def at_rest(self) -> bool:
+        """The motion starts and ends at rest (every end state zero): time scaling holds."""
+        return self._end_states is None
+
     @property
     def time_weight(self) -> float:
         return self._core.time_weight
@@ -264,9 +387,38 @@ class Problem:
         return self._core.insert_knots(self._intervals(intervals), self._free(free_positions), target._core, rule)
 
     def naive_start(self) -> np.ndarray:
-        """Equal intervals scaled to the smallest feasible duration, with the default free
-        positions: the decision vector every local method starts from by default."""
-        return self.variables(self.scale_to_limits(np.ones(self.n_intervals)))
+        """Equal intervals scaled to the smallest feasible duration (`start_intervals`), with
+        the default free positions: the decision vector every local method starts from by
+        default."""
+        return self.variables(self.start_intervals(np.ones(self.n_intervals)))
+
+    #: How much shorter `start_intervals` tries the end intervals of a motion in motion.
+    END_INTERVAL_FRACTIONS = (1.0, 0.5, 0.25, 0.1, 0.05, 0.02, 0.01)
+
+    def start_intervals(self, shape, free_positions=None) -> np.ndarray:
+        """Intervals of `shape` scaled to feasibility, as a start for a local method.
+
+        At rest, `scale_to_limits`. In motion, a long first (or last) interval carries the
+        start velocity and acceleration too far at every scale, so the end intervals are
+        also tried shorter (`END_INTERVAL_FRACTIONS` of their length) and the feasible shape
+        of the shortest motion is taken; where none is feasible, the shape scaled as the
+        problem at rest would scale it (an infeasible start the local methods move from).
+        """
+        d = self._intervals(shape, "shape")
+        free = self._free(free_positions)
+        if self.at_rest:
+            return d * self._core.score(d, free).scale
+        best = None
+        for fraction in self.END_INTERVAL_FRACTIONS:
+            trial = d.copy()
+            trial[[0, -1]] *= fraction
+            score = self._core.score(trial, free)
+            if np.isfinite(score.total_time) and (best is None or score.total_time < best[0]):
+                best = (score.total_time, trial * score.scale)
+        if best is not None:
+            return best[1]
+        at_rest = Problem(**{**self._arguments(), **dict.fromkeys(END_STATES)})
+        return at_rest.scale_to_limits(d, free_positions)
 
     def decision_vector(self, x0, name: str = "x0") -> np.ndarray:
         """`x0` as a full decision vector, checked: the intervals alone (free knots at their
@@ -287,7 +439,9 @@ class Problem:
         return start
 
     def scale_to_limits(self, shape, free_positions=None) -> np.ndarray:
-        """The intervals ``s * shape`` with the best scale s, in closed form.
+        """The intervals ``s * shape`` with the best scale s: in closed form at rest, found
+        numerically in motion (where time scaling does not hold; infinite where no scale is
+        feasible, see `start_intervals`).
 
         For minimum time (``jerk_weight = 0``) s is the smallest feasible scale: the motion
         touches at least one limit. With a jerk weight s minimises the time-jerk objective
@@ -315,6 +469,7 @@ class Problem:
             jerk_weight=self.jerk_weight,
             free_knots=list(self.free_knots),
             joint_names=self._joint_names,
+            **{name: None if self._end_states is None else self._end_states[i] for i, name in enumerate(END_STATES)},
         )
 
     def to_dict(self) -> Dict[str, Any]:
@@ -368,6 +523,8 @@ class Problem:
             extra += ", position limits"
         if self.jerk_weight != 0.0:
             extra += f", time_weight={self.time_weight:g}, jerk_weight={self.jerk_weight:g}"
+        if self._end_states is not None:
+            extra += ", in motion at its ends"
         if self.n_free:
             counts = set(self.free_knots)
             extra += f", free_knots={counts.pop() if len(counts) == 1 else list(self.free_knots)}"
@@ -384,7 +541,14 @@ PROBLEM_KEYWORDS = {
     "time_weight",
     "jerk_weight",
     "free_knots",
+    "start_velocity",
+    "start_acceleration",
+    "end_velocity",
+    "end_acceleration",
 }
+
+#: The end states' keywords, in the core's order.
+END_STATES = ("start_velocity", "start_acceleration", "end_velocity", "end_acceleration")
 
 
 #: Every key of `to_dict`, and those `from_dict` needs.

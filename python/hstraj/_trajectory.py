@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -12,19 +13,32 @@ from ._validate import as_flag, as_float, as_float_array, as_joint_names
 if TYPE_CHECKING:
     from ._problem import Problem
 
-__all__ = ["Samples", "Trajectory"]
+__all__ = ["Samples", "State", "Trajectory"]
 
 #: What one point of `to_joint_trajectory` takes in Python (dicts, lists, float objects),
 #: measured with tracemalloc: 1,215 bytes at 6 joints, about 600 + 100 per joint.
 EXPORT_POINT_BYTES, EXPORT_JOINT_BYTES = 600, 100
 
 
+@dataclass(frozen=True)
+class State:
+    """The state of every joint at one time of a motion (`Trajectory.state`): arrays (N,),
+    read-only. `Problem.from_state` starts a new motion from it."""
+
+    time: float
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    jerk: np.ndarray
+
+
 class Trajectory:
     """The clamped cubic spline of every joint for given interval times.
 
     Knots include the two extra knots (the second and the second-to-last), whose positions
-    are solved for so that velocity and acceleration are zero at both ends. The spline is
-    solved once, in Rust; `sample` evaluates it exactly at any times.
+    are solved for so that velocity and acceleration take the problem's end states (zero
+    by default) at both ends. The spline is solved once, in Rust; `sample` evaluates it
+    exactly at any times.
     """
 
     def __init__(self, problem: "Problem", intervals, free_positions=None) -> None:
@@ -74,7 +88,8 @@ class Trajectory:
 
     @property
     def knot_accelerations(self) -> np.ndarray:
-        """(m + 2, N) accelerations at the knots (zero in the first and last row)."""
+        """(n_knots, N) accelerations at the knots (the first and last row are the
+        problem's end accelerations, zero at rest)."""
         return self._knot_accelerations
 
     @property
@@ -91,6 +106,16 @@ class Trajectory:
         not clamped, since a time past the end usually means a unit or offset mistake).
         """
         return self._core.sample(as_float_array("t", np.atleast_1d(t), 1))
+
+    def state(self, t: float) -> State:
+        """The exact state of every joint at time `t` (in ``[0, duration]``, as `sample`)."""
+        samples = self.sample(as_float("t", t))
+        rows = []
+        for array in (samples.position, samples.velocity, samples.acceleration, samples.jerk):
+            row = array[0].copy()
+            row.setflags(write=False)
+            rows.append(row)
+        return State(float(samples.time[0]), *rows)
 
     def sample_uniform(self, dt: float) -> Samples:
         """Samples every `dt` seconds from 0, with the end time always included. A `dt` so

@@ -204,7 +204,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="solve a problem file (TOML or JSON)",
         description="Solve a problem file. Keys: waypoints (rows are via-points), max_velocity, "
         "max_acceleration, max_jerk; optional min_position, max_position, time_weight, jerk_weight, "
-        "free_knots, joint_names, units, and a [solver] table of hstraj.solve settings. With urdf = and/or "
+        "free_knots, start_velocity, start_acceleration, end_velocity, end_acceleration, joint_names, units, "
+        "and a [solver] table of hstraj.solve settings. With urdf = and/or "
         "joint_limits = (the robot's URDF and MoveIt joint_limits.yaml, paths relative to the file) the limits "
         "come from those files and joint_names is required. Flags override the file.",
     )

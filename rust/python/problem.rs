@@ -16,6 +16,7 @@ use super::reduced::PyReducedNlp;
 use super::results::{PyEvaluation, PyScore, PySearchRun};
 use super::simultaneous::PySimultaneousModel;
 use super::trajectory::PyTrajectory;
+use crate::ends::EndStates;
 use crate::error::HstrajError;
 use crate::evaluate::Evaluator;
 use crate::harmony::Control;
@@ -66,7 +67,7 @@ type NativeRunTuple<'py> = (Bound<'py, PyArray1<f64>>, &'static str, usize);
 #[pymethods]
 impl CoreProblem {
     #[new]
-    #[pyo3(signature = (waypoints, max_velocity, max_acceleration, max_jerk, min_position=None, max_position=None, time_weight=1.0, jerk_weight=0.0, free_knots=None))]
+    #[pyo3(signature = (waypoints, max_velocity, max_acceleration, max_jerk, min_position=None, max_position=None, time_weight=1.0, jerk_weight=0.0, free_knots=None, end_states=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         waypoints: PyReadonlyArray2<'_, f64>,
@@ -78,6 +79,7 @@ impl CoreProblem {
         time_weight: f64,
         jerk_weight: f64,
         free_knots: Option<Vec<i64>>,
+        end_states: Option<[PyReadonlyArray1<'_, f64>; 4]>,
     ) -> PyResult<Self> {
         let n_joints = waypoints.shape()[1];
         let rows = waypoints
@@ -108,6 +110,15 @@ impl CoreProblem {
             }
         }
         problem = problem.with_objective(Objective { time_weight, jerk_weight }).map_err(to_py)?;
+        if let Some([v0, a0, ve, ae]) = &end_states {
+            let states = EndStates {
+                start_velocity: slice("start_velocity", v0)?.to_vec(),
+                start_acceleration: slice("start_acceleration", a0)?.to_vec(),
+                end_velocity: slice("end_velocity", ve)?.to_vec(),
+                end_acceleration: slice("end_acceleration", ae)?.to_vec(),
+            };
+            problem = problem.with_end_states(states).map_err(to_py)?;
+        }
         if let Some(counts) = free_knots {
             let counts = counts
                 .iter()
@@ -154,6 +165,22 @@ impl CoreProblem {
     #[getter]
     fn max_position(&self, py: Python<'_>) -> PyResult<Option<Py<PyArray1<f64>>>> {
         self.problem.position_limits().map(|l| vector(py, &l.upper)).transpose()
+    }
+    /// `(start_velocity, start_acceleration, end_velocity, end_acceleration)`, one value per
+    /// joint each; `None` at rest.
+    #[getter]
+    #[allow(clippy::type_complexity)]
+    fn end_states(
+        &self,
+        py: Python<'_>,
+    ) -> PyResult<Option<(Py<PyArray1<f64>>, Py<PyArray1<f64>>, Py<PyArray1<f64>>, Py<PyArray1<f64>>)>> {
+        let Some(s) = self.problem.end_states() else { return Ok(None) };
+        Ok(Some((
+            vector(py, &s.start_velocity)?,
+            vector(py, &s.start_acceleration)?,
+            vector(py, &s.end_velocity)?,
+            vector(py, &s.end_acceleration)?,
+        )))
     }
     #[getter]
     fn time_weight(&self) -> f64 {

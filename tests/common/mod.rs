@@ -20,6 +20,29 @@ pub fn random_problem(seed: u64, n_joints: usize, n_points: usize) -> (Problem, 
     (problem, intervals)
 }
 
+/// `problem` with random end states each joint can hold (within a fraction of its limits,
+/// the velocity leaving room for the acceleration to stop: `ends::EndStates::check`).
+#[allow(clippy::needless_range_loop)] // joint j of four per-joint arrays
+pub fn with_moving_ends(problem: Problem, seed: u64) -> Problem {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let nj = problem.n_joints();
+    let mut states = [vec![0.0; nj], vec![0.0; nj], vec![0.0; nj], vec![0.0; nj]];
+    for j in 0..nj {
+        let (vc, ac, jc) = (problem.max_velocity()[j], problem.max_acceleration()[j], problem.max_jerk()[j]);
+        for side in 0..2 {
+            let a = rng.random_range(-0.6..0.6) * ac.min((vc * jc).sqrt());
+            let room = vc - a * a / (2.0 * jc);
+            let v = rng.random_range(-0.6..0.6) * room;
+            states[2 * side][j] = v;
+            states[2 * side + 1][j] = a;
+        }
+    }
+    let [start_velocity, start_acceleration, end_velocity, end_acceleration] = states;
+    problem
+        .with_end_states(hstraj::ends::EndStates { start_velocity, start_acceleration, end_velocity, end_acceleration })
+        .unwrap()
+}
+
 /// Coefficients `[c0, c1, c2, c3]` of `p(tau) = c0 + c1 tau + c2 tau^2 + c3 tau^3` on every
 /// interval of joint j, from the conditions stated in the spec: via-points at their knots,
 /// position, velocity and acceleration continuous at the interior knots, velocity and
@@ -65,6 +88,11 @@ pub fn spec_knots(problem: &Problem, joint: usize, counts: &[usize], free: &[f64
 /// position the end conditions fix): positions at the given knots, position, velocity and
 /// acceleration continuous at the interior knots, velocity and acceleration zero at both ends.
 pub fn dense_spline_through(knots: &[Option<f64>], h: &[f64]) -> Vec<[f64; 4]> {
+    dense_spline_between(knots, h, [0.0; 4])
+}
+
+/// `dense_spline_through` with the end states `[v0, a0, ve, ae]` instead of rest.
+pub fn dense_spline_between(knots: &[Option<f64>], h: &[f64], ends: [f64; 4]) -> Vec<[f64; 4]> {
     let intervals = knots.len() - 1;
     assert_eq!(h.len(), intervals);
     let size = 4 * intervals;
@@ -94,12 +122,12 @@ pub fn dense_spline_through(knots: &[Option<f64>], h: &[f64]) -> Vec<[f64; 4]> {
         put(&mut a, &mut b, &[(l + 1, 1.0), (l + 2, 2.0 * t), (l + 3, 3.0 * t * t), (r + 1, -1.0)], 0.0);
         put(&mut a, &mut b, &[(l + 2, 2.0), (l + 3, 6.0 * t), (r + 2, -2.0)], 0.0);
     }
-    put(&mut a, &mut b, &[(1, 1.0)], 0.0);
-    put(&mut a, &mut b, &[(2, 2.0)], 0.0);
+    put(&mut a, &mut b, &[(1, 1.0)], ends[0]);
+    put(&mut a, &mut b, &[(2, 2.0)], ends[1]);
     let i = intervals - 1;
     let t = h[i];
-    put(&mut a, &mut b, &[(4 * i + 1, 1.0), (4 * i + 2, 2.0 * t), (4 * i + 3, 3.0 * t * t)], 0.0);
-    put(&mut a, &mut b, &[(4 * i + 2, 2.0), (4 * i + 3, 6.0 * t)], 0.0);
+    put(&mut a, &mut b, &[(4 * i + 1, 1.0), (4 * i + 2, 2.0 * t), (4 * i + 3, 3.0 * t * t)], ends[2]);
+    put(&mut a, &mut b, &[(4 * i + 2, 2.0), (4 * i + 3, 6.0 * t)], ends[3]);
     assert_eq!(row, size);
     let x = a.lu().solve(&b).expect("the dense spline system is non-singular");
     (0..intervals).map(|i| [x[4 * i], x[4 * i + 1], x[4 * i + 2], x[4 * i + 3]]).collect()
