@@ -168,6 +168,18 @@ def test_states_survive_dict_pickle_files_and_free_knots(tmp_path):
     assert loaded == problem
     for name in END_STATES:
         assert not getattr(loaded, name).flags.writeable
+        assert name not in PAPER.to_dict()  # at rest, the dict of before
+    result = hstraj.solve(problem, "sqp")
+    again = hstraj.Result.from_json_text(result.to_json())
+    assert again.problem == problem and again.x.tobytes() == result.x.tobytes()
+
+
+def test_a_batch_plans_motions_in_motion():
+    problems = [CASES["paper"], PAPER, CASES["random 3 x 5"]]
+    results = hstraj.solve_many(problems, method="sqp")
+    for problem, result in zip(problems, results):
+        assert result.problem == problem and result.feasible
+        assert_meets_the_states(result)
 
 
 def test_the_state_of_a_trajectory_is_its_sample():

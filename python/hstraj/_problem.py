@@ -474,10 +474,12 @@ class Problem:
 
     def to_dict(self) -> Dict[str, Any]:
         """The problem as plain data (lists, numbers, None), for JSON and problem files:
-        `Problem.from_dict` builds it back."""
+        `Problem.from_dict` builds it back. The end states only where the motion is not at
+        rest (a problem at rest writes what it wrote before they existed)."""
         return {
             k: (None if v is None else (v.tolist() if hasattr(v, "tolist") else v))
             for k, v in self._arguments().items()
+            if not (v is None and k in END_STATES)
         }
 
     @classmethod
