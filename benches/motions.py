@@ -75,7 +75,10 @@ def replan_table(cuts, repeat: int) -> None:
     paper = hstraj.paper_problem().with_free_knots(4)
     original, wall = timed(lambda: hstraj.solve(paper), 1)
     print(f"The paper's problem, e = 4, the default: {original.total_time:.9f} s in {wall:.2f} s\n")
-    print("| cut at (s) | via-points left | rest of the original (s) | re-planned (s) | difference | start state error | wall (median) |")
+    print(
+        "| cut at (s) | via-points left | rest of the original (s) | re-planned (s) | difference "
+        "| start state error | wall (median) |"
+    )
     print("|---|---|---|---|---|---|---|")
     for cut in cuts:
         problem = hstraj.Problem.continuing(original.trajectory, cut)
@@ -119,8 +122,8 @@ def random_table(cases, starts: int, repeat: int) -> None:
         best = min(r.total_time for r in independent if r.feasible)
         results = {m: hstraj.solve(problem, m, **kw) for m, kw in methods.items()}
         feasible = all(feasible_densely(r) and r.feasible for r in results.values())
-        _, at_rest = timed(lambda: hstraj.solve(rest), repeat)
-        _, in_motion = timed(lambda: hstraj.solve(problem), repeat)
+        _, at_rest = timed(lambda rest=rest: hstraj.solve(rest), repeat)
+        _, in_motion = timed(lambda problem=problem: hstraj.solve(problem), repeat)
         gaps = " | ".join(f"{r.total_time / best - 1:+.1e}" for r in results.values())
         print(
             f"| {joints} | {points} | {e} | {best:.6f} | {gaps} | {'yes' if feasible else 'NO'} | "

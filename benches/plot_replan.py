@@ -33,7 +33,8 @@ def main(path: str) -> None:
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     t = np.linspace(0, tr.duration, 800)
     s = tr.sample(t)
-    for result, style, label in [(same, "-", "re-planned, same via-points"), (moved_goal, ":", "re-planned, goal moved")]:
+    replans = [(same, "-", "re-planned, same via-points"), (moved_goal, ":", "re-planned, goal moved")]
+    for result, style, label in replans:
         r = result.trajectory
         u = np.linspace(0, r.duration, 600)
         q = r.sample(u)
@@ -55,8 +56,10 @@ def main(path: str) -> None:
     axes[0].set_title(f"Re-planned from the state at t = {CUT:g} s (position, velocity and acceleration kept)")
     figure.tight_layout()
     figure.savefig(path, dpi=110)
-    print(f"{path}: original {original.total_time:.9f} s; rest {original.total_time - CUT:.9f} s; "
-          f"re-planned {same.total_time:.9f} s; goal moved {moved_goal.total_time:.9f} s")
+    print(
+        f"{path}: original {original.total_time:.9f} s; rest {original.total_time - CUT:.9f} s; "
+        f"re-planned {same.total_time:.9f} s; goal moved {moved_goal.total_time:.9f} s"
+    )
 
 
 if __name__ == "__main__":

@@ -145,7 +145,9 @@ impl EndStates {
                             index,
                             value: Some(if side == "start" { v } else { -v }),
                             reason: format!(
-                                "the {side} state{index} (velocity {}, acceleration {a}) at position {q} cannot                                  {} within {name}{index} = {limit}: braking as hard as max_acceleration{index} = {ac}                                  and max_jerk{index} = {jc} allow reaches {reach}",
+                                "the {side} state{index} (velocity {}, acceleration {a}) at position {q} cannot \
+                                 {} within {name}{index} = {limit}: braking as hard as max_acceleration{index} = {ac} \
+                                 and max_jerk{index} = {jc} allow, reaches {reach}",
                                 if side == "start" { v } else { -v },
                                 if side == "start" { "stop" } else { "be reached" },
                             ),

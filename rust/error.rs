@@ -57,10 +57,10 @@ pub enum ErrorKind {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum HstrajError {
     /// A value that must be finite is NaN or infinite.
-    #[error("{quantity}{index} must be finite, got {value}")]
+    #[error("{quantity}{index} must be finite, got {}", Shown(*.value))]
     NotFinite { quantity: &'static str, index: Index, value: f64 },
     /// A value that must be strictly positive is zero or negative.
-    #[error("{quantity}{index} must be positive, got {value}")]
+    #[error("{quantity}{index} must be positive, got {}", Shown(*.value))]
     NotPositive { quantity: &'static str, index: Index, value: f64 },
     /// An array has the wrong length (`hint` says what the length is, e.g. one per joint).
     #[error("{quantity} must have length {expected}{hint}, got {got}")]
@@ -69,20 +69,20 @@ pub enum HstrajError {
     #[error("{quantity} must have at least {minimum} {what}, got {got}")]
     TooFew { quantity: &'static str, what: &'static str, minimum: usize, got: usize },
     /// A parameter outside its allowed range.
-    #[error("{quantity}{index} must be in {range}, got {value}")]
+    #[error("{quantity}{index} must be in {range}, got {}", Shown(*.value))]
     OutOfRange { quantity: &'static str, index: Index, range: &'static str, value: f64 },
     /// An integer setting outside its allowed range (kept exact: seeds reach 2^64).
     #[error("{quantity} must be in {range}, got {value}")]
     IntegerOutOfRange { quantity: &'static str, range: &'static str, value: i128 },
     /// A sample time outside the motion.
-    #[error("t{index} = {value} is outside the trajectory's time range [0, {duration}]")]
+    #[error("t{index} = {} is outside the trajectory's time range [0, {}]", Shown(*.value), Shown(*.duration))]
     OutsideTimeRange { index: Index, value: f64, duration: f64 },
     /// A lower bound that is not below its upper bound.
-    #[error("{quantity}{index} = {value} must be below {upper_quantity}{index} = {upper}")]
+    #[error("{quantity}{index} = {} must be below {upper_quantity}{index} = {}", Shown(*.value), Shown(*.upper))]
     NotBelow { quantity: &'static str, index: Index, value: f64, upper_quantity: &'static str, upper: f64 },
     /// A value whose magnitude exceeds its limit (a start velocity above the joint's
     /// velocity limit, say).
-    #[error("{quantity}{index} = {value} exceeds {limit_quantity}{index} = {limit} in magnitude")]
+    #[error("{quantity}{index} = {} exceeds {limit_quantity}{index} = {} in magnitude", Shown(*.value), Shown(*.limit))]
     AboveLimit { quantity: &'static str, index: Index, value: f64, limit_quantity: &'static str, limit: f64 },
     /// A name that is not one of the choices.
     #[error("{quantity} must be one of {choices}, got '{got}'")]
@@ -165,6 +165,22 @@ impl HstrajError {
 }
 
 pub type Result<T> = std::result::Result<T, HstrajError>;
+
+/// A number in a message as a person reads it: Rust's shortest round-trip form (`95`,
+/// `0.7`), but in exponent form outside `[1e-5, 1e16)`, where that form writes out every
+/// digit (`1e300` was 301 characters).
+pub struct Shown(pub f64);
+
+impl fmt::Display for Shown {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let size = self.0.abs();
+        if size != 0.0 && size.is_finite() && !(1e-5..1e16).contains(&size) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
 
 /// A request for memory whose size comes from a user: `quantity = value` asks for `count`
 /// items of `what`, `item_bytes` each; `hint` says what to do instead. `check` refuses it

@@ -145,6 +145,7 @@ def test_a_start_state_that_cannot_stop_within_a_position_limit_is_infeasible():
     with pytest.raises(hstraj.InfeasibleProblemError) as caught:
         hstraj.Problem(**{**arguments, "start_velocity": [-15, 0, 0, 0, 0, 0]})
     assert "min_position[joint 0]" in str(caught.value) and caught.value.joint == 0
+    assert "  " not in str(caught.value)
 
 
 def test_a_bool_is_not_a_state():
