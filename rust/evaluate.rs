@@ -343,6 +343,9 @@ impl Evaluator {
         let mut scale = guess;
         let mut value = excess(self, scale);
         let (mut infeasible, mut feasible);
+        // The scale itself beside its logarithm: `exp(ln(s))` can miss `s` by an ulp, and
+        // with it the limit it lands on.
+        let mut feasible_scale = scale;
         if value <= 0.0 {
             feasible = (scale.ln(), value);
             infeasible = feasible;
@@ -353,7 +356,7 @@ impl Evaluator {
                     infeasible = (scale.ln(), value);
                     break;
                 }
-                feasible = (scale.ln(), value);
+                (feasible, feasible_scale) = ((scale.ln(), value), scale);
             }
         } else {
             infeasible = (scale.ln(), value);
@@ -362,7 +365,7 @@ impl Evaluator {
                 scale *= 1.5;
                 value = excess(self, scale);
                 if value <= 0.0 {
-                    feasible = (scale.ln(), value);
+                    (feasible, feasible_scale) = ((scale.ln(), value), scale);
                     break;
                 }
                 infeasible = (scale.ln(), value);
@@ -382,9 +385,10 @@ impl Evaluator {
                 let middle = 0.5 * (feasible.0 + infeasible.0);
                 let u =
                     if secant.is_finite() && secant > infeasible.0 && secant < feasible.0 { secant } else { middle };
-                let v = excess(self, u.exp());
+                let trial = u.exp();
+                let v = excess(self, trial);
                 if v <= 0.0 {
-                    feasible = (u, v);
+                    (feasible, feasible_scale) = ((u, v), trial);
                     infeasible.1 *= if kept == 1 { 0.5 } else { 1.0 };
                     kept = 1;
                 } else {
@@ -394,7 +398,7 @@ impl Evaluator {
                 }
             }
         }
-        let mut scale = feasible.0.exp();
+        let mut scale = feasible_scale;
         let mut value = self.objective_at_scale(problem, shape, free, scale);
         if !problem.objective().is_minimum_time() {
             for _ in 0..STEPS {
