@@ -1,4 +1,5 @@
-//! criterion benches of the core: one candidate evaluation on the paper's problem, a full
+//! criterion benches of the core: one candidate evaluation on the paper's problem (at rest
+//! and in motion at its ends), a full
 //! 200,000-iteration search, the cost per iteration against problem size, and one native
 //! local solve of the free-knot formulation from each of the paper's continuation starts.
 
@@ -33,6 +34,22 @@ fn candidate_evaluation(c: &mut Criterion) {
     let cutoff = hstraj::Rank { key: 1e-3 * evaluator.rank(&problem, &shape, &[]).key, violation: 0.0 };
     c.bench_function("evaluate/paper rank_if_better, rejected early", |b| {
         b.iter(|| evaluator.rank_if_better(&problem, black_box(&shape), &[], &cutoff))
+    });
+    // In motion at both ends (the README's example states): the scale found numerically.
+    let nj = problem.n_joints();
+    let moving = problem
+        .clone()
+        .with_end_states(hstraj::ends::EndStates {
+            start_velocity: vec![30.0, -20.0, 0.0, 10.0, 0.0, 5.0],
+            start_acceleration: vec![10.0; nj],
+            end_velocity: vec![0.0, 0.0, -15.0, 0.0, 20.0, 0.0],
+            end_acceleration: vec![0.0; nj],
+        })
+        .unwrap();
+    let mut in_motion = Evaluator::new(&moving);
+    let short_ends = [0.05, 0.71, 0.97, 0.59, 0.05];
+    c.bench_function("evaluate/paper in motion score (numerical scale)", |b| {
+        b.iter(|| in_motion.score(&moving, black_box(&short_ends), &[]))
     });
 }
 

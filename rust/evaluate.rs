@@ -374,7 +374,8 @@ impl Evaluator {
                 return Score::WORST;
             }
         }
-        if infeasible.1 > 0.0 && infeasible.1.is_finite() {
+        if infeasible.1 > 0.0 {
+            // (An infinite excess makes the secant the feasible end: the middle is taken then.)
             // Illinois: the end kept twice in a row has its value halved.
             let mut kept = 0i8;
             for _ in 0..STEPS {
@@ -398,9 +399,17 @@ impl Evaluator {
                 }
             }
         }
+        // At `feasible_scale` every kinematic limit holds (its excess was evaluated there):
+        // for minimum time the objective needs no other spline, only position limits do.
         let mut scale = feasible_scale;
-        let mut value = self.objective_at_scale(problem, shape, free, scale);
-        if !problem.objective().is_minimum_time() {
+        let objective = problem.objective();
+        let minimum_time = objective.is_minimum_time();
+        let mut value = if minimum_time {
+            objective.time_weight * problem.n_joints() as f64 * summary.duration * scale
+        } else {
+            self.objective_at_scale(problem, shape, free, scale)
+        };
+        if !minimum_time {
             for _ in 0..STEPS {
                 let longer = scale * 1.1;
                 let longer_value = self.objective_at_scale(problem, shape, free, longer);
@@ -411,9 +420,10 @@ impl Evaluator {
                 (scale, value) = (longer, longer_value);
             }
         }
-        let kinematic = self.kinematic_ratio(problem, shape, free, scale);
         let mut violation = 0.0f64;
         if let Some(limits) = problem.position_limits() {
+            // The spline at the scale taken, for its positions.
+            self.kinematic_ratio(problem, shape, free, scale);
             let scaled = std::mem::take(&mut self.scaled);
             for j in 0..problem.n_joints() {
                 let range = self.position_range(problem, j, &scaled);
@@ -422,7 +432,7 @@ impl Evaluator {
             self.scaled = scaled;
         }
         let total_time = summary.duration * scale;
-        if total_time.is_finite() && value.is_finite() && kinematic <= 1.0 && violation.is_finite() {
+        if total_time.is_finite() && value.is_finite() && violation.is_finite() {
             Score { scale, total_time, objective: value, violation }
         } else {
             Score::WORST
