@@ -332,8 +332,12 @@ impl Evaluator {
     /// checked at that scale (positions move with it here).
     fn scale_numerically(&mut self, problem: &Problem, shape: &[f64], free: &[f64]) -> Score {
         const STEPS: usize = 80;
-        let summary = self.summary(problem, shape, free);
-        let guess = summary.velocity.max(summary.acceleration.sqrt()).max(summary.jerk.cbrt());
+        // The guess needs the ratios alone (not `summary`, whose position range at the
+        // unscaled shape this score does not use: positions move with the scale here).
+        self.solve(problem, shape, free);
+        let [velocity, acceleration, jerk] = max_ratios(problem, &self.buffers, true);
+        let guess = velocity.max(acceleration.sqrt()).max(jerk.cbrt());
+        let duration: f64 = shape.iter().sum();
         if !(guess.is_finite() && guess > 0.0) {
             return Score::WORST;
         }
@@ -405,7 +409,7 @@ impl Evaluator {
         let objective = problem.objective();
         let minimum_time = objective.is_minimum_time();
         let mut value = if minimum_time {
-            objective.time_weight * problem.n_joints() as f64 * summary.duration * scale
+            objective.time_weight * problem.n_joints() as f64 * duration * scale
         } else {
             self.objective_at_scale(problem, shape, free, scale)
         };
@@ -431,7 +435,7 @@ impl Evaluator {
             }
             self.scaled = scaled;
         }
-        let total_time = summary.duration * scale;
+        let total_time = duration * scale;
         if total_time.is_finite() && value.is_finite() && violation.is_finite() {
             Score { scale, total_time, objective: value, violation }
         } else {

@@ -202,9 +202,9 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
             nfev += sum(r.nfev for r in results)
             if any(r.interrupted for r in results):
                 return stopped(best_of([best, *results]))
-            # Last, so that a solve's end point as good wins: at rest the solves from these
-            # starts end no worse (the same optima on every benchmark problem with it and
-            # without); in motion at the ends they can (BENCHMARKS.md, "Motions in motion").
+            # Last, so that a solve's end point as good wins. A guarantee, not a measured
+            # gain: session 9's 45-solve digest is identical with it, and no case measured in
+            # motion changed (BENCHMARKS.md, "Motions in motion").
             best = best_of([*results, carried(level, starts[1])])
             record.append(best.total_time)
     except KeyboardInterrupt:

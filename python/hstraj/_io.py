@@ -23,7 +23,7 @@ from typing import Any, Dict, Tuple
 
 from ._errors import HstrajError, one_line, shown
 from ._files import parse_json, parse_toml, read_text
-from ._problem import END_STATES, PROBLEM_KEYS, REQUIRED_KEYS, Problem
+from ._problem import PROBLEM_KEYS, REQUIRED_KEYS, Problem
 from ._solve import SEARCH_KEYWORDS
 
 ROBOT_KEYS = {"urdf", "joint_limits"}
@@ -88,19 +88,8 @@ def load_problem_file(path) -> Tuple[Problem, Dict[str, Any], str]:
             waypoints, names = data.pop("waypoints"), data.pop("joint_names")
             problem = Problem.from_robot(waypoints, names, **files, **data)
         else:
-            problem = Problem(
-                data["waypoints"],
-                data["max_velocity"],
-                data["max_acceleration"],
-                data["max_jerk"],
-                min_position=data.get("min_position"),
-                max_position=data.get("max_position"),
-                time_weight=data.get("time_weight", 1.0),
-                free_knots=data.get("free_knots", 0),
-                jerk_weight=data.get("jerk_weight", 0.0),
-                joint_names=data.get("joint_names"),
-                **{key: data[key] for key in END_STATES if key in data},
-            )
+            # Its keys are `Problem.to_dict`'s (checked above), so `from_dict` reads them.
+            problem = Problem.from_dict(data)
     except HstrajError as err:
         raise ProblemFileError(
             f"{path}: {err}", quantity=err.quantity, index=err.index, joint=err.joint, value=err.value
