@@ -84,6 +84,13 @@ pub enum HstrajError {
     /// velocity limit, say).
     #[error("{quantity}{index} = {} exceeds {limit_quantity}{index} = {} in magnitude", Shown(*.value), Shown(*.limit))]
     AboveLimit { quantity: &'static str, index: Index, value: f64, limit_quantity: &'static str, limit: f64 },
+    /// A value outside the box it must lie in (a via-point's position outside its
+    /// tolerance).
+    #[error(
+        "{quantity}{index} = {} lies outside [{}, {}], its via-point's tolerance box",
+        Shown(*.value), Shown(*.lower), Shown(*.upper)
+    )]
+    OutsideBox { quantity: &'static str, index: Index, value: f64, lower: f64, upper: f64 },
     /// A name that is not one of the choices.
     #[error("{quantity} must be one of {choices}, got '{got}'")]
     UnknownName { quantity: &'static str, choices: &'static str, got: String },
@@ -124,6 +131,7 @@ impl HstrajError {
             | HstrajError::IntegerOutOfRange { quantity, .. }
             | HstrajError::NotBelow { quantity, .. }
             | HstrajError::AboveLimit { quantity, .. }
+            | HstrajError::OutsideBox { quantity, .. }
             | HstrajError::UnknownName { quantity, .. }
             | HstrajError::Mismatch { quantity, .. }
             | HstrajError::Infeasible { quantity, .. } => Some(quantity),
@@ -140,6 +148,7 @@ impl HstrajError {
             | HstrajError::OutOfRange { index, .. }
             | HstrajError::NotBelow { index, .. }
             | HstrajError::AboveLimit { index, .. }
+            | HstrajError::OutsideBox { index, .. }
             | HstrajError::OutsideTimeRange { index, .. }
             | HstrajError::Infeasible { index, .. } => *index,
             _ => Index::None,
@@ -154,6 +163,7 @@ impl HstrajError {
             | HstrajError::OutOfRange { value, .. }
             | HstrajError::NotBelow { value, .. }
             | HstrajError::AboveLimit { value, .. }
+            | HstrajError::OutsideBox { value, .. }
             | HstrajError::OutsideTimeRange { value, .. } => Some(*value),
             HstrajError::TooLarge(request) => Some(request.value),
             HstrajError::IntegerOutOfRange { value, .. } => Some(*value as f64),

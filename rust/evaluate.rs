@@ -192,7 +192,7 @@ pub struct Evaluator {
 impl Evaluator {
     pub fn new(problem: &Problem) -> Evaluator {
         let (n, nj) = (problem.n_knots(), problem.n_joints());
-        let own_knots = problem.n_free() > 0 || problem.end_states().is_some();
+        let own_knots = problem.n_positions() > 0 || problem.end_states().is_some();
         Evaluator {
             system: SplineSystem::new(n),
             constants: vec![0.0; if own_knots { n * nj } else { 0 }],
@@ -465,6 +465,7 @@ impl Evaluator {
     pub fn rescale_to_limits(&mut self, problem: &Problem, z: &[f64], floor: f64) -> Option<(Vec<f64>, Score)> {
         let n = problem.n_intervals();
         let mut out = z.to_vec();
+        problem.clamp_positions(&mut out[n..]);
         for h in &mut out[..n] {
             // Not `max`: a NaN interval stays NaN (and the scale with it), where `max` made it
             // the floor.

@@ -89,8 +89,11 @@ pub fn insert_knots(
         || target.n_points() != source.n_points()
         || (0..source.n_joints()).any(|j| target.joint_waypoints(j) != source.joint_waypoints(j))
         || target.end_states() != source.end_states()
+        || target.via_tolerance() != source.via_tolerance()
     {
-        return Err(mismatch("must have the same via-points, joints and end states as the motion's problem"));
+        return Err(mismatch(
+            "must have the same via-points, joints, end states and tolerances as the motion's problem",
+        ));
     }
     let (have, want) = (source.free_knots(), target.free_knots());
     if have.iter().zip(want).any(|(h, w)| w < h) {
@@ -149,6 +152,9 @@ pub fn insert_knots(
             });
         }
     }
+    // The tolerant via-points where the motion passes them (its knots do not move).
+    let via_knots = source.via_knots();
+    out.extend(source.tolerant_entries().iter().map(|&e| positions[via_knots[e / nj] * nj + e % nj]));
     target.check_intervals(&out[..target.n_intervals()])?;
     Ok(out)
 }

@@ -66,6 +66,15 @@ pub struct Problem {
     knot_kinds: Vec<KnotKind>,
     /// Knot index of each free knot.
     free_knot_indices: Vec<usize>,
+    /// Knot index of each via-point.
+    via_knots: Vec<usize>,
+    /// How far each via-point's position may be from the given one, row-major `(m, N)`
+    /// (`with_via_tolerance`); `None` for exact passage (the paper's), which keeps its
+    /// arithmetic bit for bit.
+    via_tolerance: Option<Vec<f64>>,
+    /// The entries `point * N + joint` with a tolerance: each one's position is a decision
+    /// variable, after the free positions.
+    tolerant: Vec<usize>,
     /// Knot-major constant parts of the knot positions, `c[k * N + j]` (see `spline`), and
     /// their differences `c[k+1] - c[k]`: the right-hand side of the spline system is made of
     /// these, and they do not depend on the intervals. With free knots these hold the
@@ -150,6 +159,9 @@ impl Problem {
             free_knots: vec![0; n_points - 1],
             knot_kinds: Vec::new(),
             free_knot_indices: Vec::new(),
+            via_knots: Vec::new(),
+            via_tolerance: None,
+            tolerant: Vec::new(),
             knot_constants: Vec::new(),
             knot_differences: Vec::new(),
             n_joints,
@@ -234,6 +246,8 @@ impl Problem {
         kinds.extend([KnotKind::Extra, KnotKind::Via(m - 1)]);
         self.free_knot_indices =
             kinds.iter().enumerate().filter_map(|(k, kind)| matches!(kind, KnotKind::Free(_)).then_some(k)).collect();
+        self.via_knots =
+            kinds.iter().enumerate().filter_map(|(k, kind)| matches!(kind, KnotKind::Via(_)).then_some(k)).collect();
         self.knot_kinds = kinds;
         let nj = self.n_joints;
         let n = self.knot_kinds.len();
@@ -272,12 +286,13 @@ impl Problem {
         out
     }
 
-    /// Knot-major constants and differences of a candidate with intervals `h` and free
-    /// positions `free` (`(n_free, N)`, knot-major; empty for the defaults) into `constants`
-    /// and `differences` (`n_knots * N` and one row less), the end states' terms included
-    /// (`ends`). Generic so that dual numbers carry derivatives along the intervals and the
-    /// positions. A problem at rest without free knots needs none of this: its constants
-    /// are `knots()`.
+    /// Knot-major constants and differences of a candidate with intervals `h` and
+    /// positions `free` (the decision vector after the intervals, `n_positions` long: the
+    /// free positions `(n_free, N)` knot-major, then the tolerant via-points' positions;
+    /// empty for the defaults) into `constants` and `differences` (`n_knots * N` and one row
+    /// less), the end states' terms included (`ends`). Generic so that dual numbers carry
+    /// derivatives along the intervals and the positions. A problem at rest without free
+    /// knots or tolerances needs none of this: its constants are `knots()`.
     pub fn fill_knots<T: Real>(&self, free: &[T], h: &[T], constants: &mut [T], differences: &mut [T]) {
         let nj = self.n_joints;
         for (c, &value) in constants.iter_mut().zip(&self.knot_constants) {
@@ -286,6 +301,18 @@ impl Problem {
         if !free.is_empty() {
             for (f, &k) in self.free_knot_indices.iter().enumerate() {
                 constants[k * nj..(k + 1) * nj].copy_from_slice(&free[f * nj..(f + 1) * nj]);
+            }
+            let vias = &free[self.free_knot_indices.len() * nj..];
+            let last = self.knot_kinds.len() - 1;
+            for (&entry, &q) in self.tolerant.iter().zip(vias) {
+                let (k, j) = (self.via_knots[entry / nj], entry % nj);
+                constants[k * nj + j] = q;
+                // An extra knot's constant is its end's position (`lay_out_knots`).
+                if k == 0 {
+                    constants[nj + j] = q;
+                } else if k == last {
+                    constants[(last - 1) * nj + j] = q;
+                }
             }
         }
         knot_differences(nj, constants, differences);
@@ -325,10 +352,15 @@ impl Problem {
         Ok(self)
     }
 
-    /// With both end states and position limits, `EndStates::check_positions`.
+    /// With both end states and position limits, `EndStates::check_positions`. Not with a
+    /// tolerance at an end: the end's position is then a variable, which the check does not
+    /// search (it refuses only what no motion can do).
     fn check_end_positions(&self) -> Result<()> {
         let (Some(ends), Some(limits)) = (&self.end_states, &self.position_limits) else { return Ok(()) };
         let m = self.n_points;
+        if self.tolerant.iter().any(|&e| e / self.n_joints == 0 || e / self.n_joints == m - 1) {
+            return Ok(());
+        }
         let first: Vec<f64> = (0..self.n_joints).map(|j| self.waypoints[j * m]).collect();
         let last: Vec<f64> = (0..self.n_joints).map(|j| self.waypoints[j * m + m - 1]).collect();
         ends.check_positions(&limits.lower, &limits.upper, &first, &last, [&self.max_acceleration, &self.max_jerk])
@@ -338,6 +370,96 @@ impl Problem {
     #[inline]
     pub fn end_states(&self) -> Option<&EndStates> {
         self.end_states.as_ref()
+    }
+
+    /// Lets the motion pass via-point k of joint j anywhere within `tolerance[k * N + j]` of
+    /// it (row-major `(m, N)`, each finite and `>= 0`): the position there becomes a decision
+    /// variable bounded by that box (and by the position limits), after the free positions.
+    /// Time scaling still holds (positions do not scale). All zero is exact passage, the
+    /// same bits as without.
+    pub fn with_via_tolerance(mut self, tolerance: &[f64]) -> Result<Problem> {
+        let (m, nj) = (self.n_points, self.n_joints);
+        if tolerance.len() != m * nj {
+            return Err(HstrajError::WrongLength {
+                quantity: "via_tolerance",
+                expected: m * nj,
+                hint: " (one per via-point and joint)",
+                got: tolerance.len(),
+            });
+        }
+        for (i, &t) in tolerance.iter().enumerate() {
+            let index = Index::PointJoint { point: i / nj, joint: i % nj };
+            check_finite("via_tolerance", index, t)?;
+            if t < 0.0 {
+                return Err(HstrajError::OutOfRange { quantity: "via_tolerance", index, range: "[0, inf)", value: t });
+            }
+        }
+        self.tolerant = (0..m * nj).filter(|&i| tolerance[i] > 0.0).collect();
+        self.via_tolerance = (!self.tolerant.is_empty()).then(|| tolerance.to_vec());
+        self.check_end_positions()?;
+        Ok(self)
+    }
+
+    /// The via-points' tolerances, row-major `(m, N)`; `None` for exact passage.
+    pub fn via_tolerance(&self) -> Option<&[f64]> {
+        self.via_tolerance.as_deref()
+    }
+
+    /// The entries `point * N + joint` whose position is a decision variable, in the order
+    /// of the decision vector.
+    pub fn tolerant_entries(&self) -> &[usize] {
+        &self.tolerant
+    }
+
+    /// Knot index of each via-point.
+    pub fn via_knots(&self) -> &[usize] {
+        &self.via_knots
+    }
+
+    /// The bounds of the positions in the decision vector (`n_positions` each): a free
+    /// position within the position limits (unbounded without), a tolerant via-point's
+    /// within its box cut to them.
+    pub fn position_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let nj = self.n_joints;
+        let limit = |j: usize| match &self.position_limits {
+            Some(limits) => (limits.lower[j], limits.upper[j]),
+            None => (f64::NEG_INFINITY, f64::INFINITY),
+        };
+        let mut bounds: Vec<(f64, f64)> = (0..self.n_free() * nj).map(|i| limit(i % nj)).collect();
+        if let Some(tolerance) = &self.via_tolerance {
+            for &entry in &self.tolerant {
+                let (low, high) = limit(entry % nj);
+                let centre = self.waypoints[(entry % nj) * self.n_points + entry / nj];
+                bounds.push(((centre - tolerance[entry]).max(low), (centre + tolerance[entry]).min(high)));
+            }
+        }
+        bounds.into_iter().unzip()
+    }
+
+    /// The default positions of the decision vector: the free knots' on the straight line
+    /// (`default_free_positions`), the tolerant via-points' at the via-points.
+    pub fn default_positions(&self) -> Vec<f64> {
+        let mut out = self.default_free_positions();
+        let m = self.n_points;
+        out.extend(self.tolerant.iter().map(|&e| self.waypoints[(e % self.n_joints) * m + e / self.n_joints]));
+        out
+    }
+
+    /// Positions `free` (`n_positions`) moved into their bounds: a solver's end point may
+    /// lie outside a tolerance box by its bound tolerance.
+    pub fn clamp_positions(&self, free: &mut [f64]) {
+        if self.tolerant.is_empty() {
+            return;
+        }
+        let (lower, upper) = self.position_bounds();
+        let start = self.n_free() * self.n_joints;
+        for i in start..free.len().min(lower.len()) {
+            if free[i] < lower[i] {
+                free[i] = lower[i];
+            } else if free[i] > upper[i] {
+                free[i] = upper[i];
+            }
+        }
     }
 
     /// Adds joint position limits. Every via-point must lie within them.
@@ -413,9 +535,15 @@ impl Problem {
     pub fn n_free(&self) -> usize {
         self.free_knot_indices.len()
     }
-    /// Decision variables of a candidate: every interval time and every free position.
+    /// Positions in a candidate's decision vector: the free knots' (`n_free * N`), then the
+    /// tolerant via-points'.
+    pub fn n_positions(&self) -> usize {
+        self.n_free() * self.n_joints + self.tolerant.len()
+    }
+    /// Decision variables of a candidate: every interval time and every position
+    /// (`n_positions`).
     pub fn n_variables(&self) -> usize {
-        self.n_intervals() + self.n_free() * self.n_joints
+        self.n_intervals() + self.n_positions()
     }
     /// Free knots per interval between consecutive via-points.
     pub fn free_knots(&self) -> &[usize] {
@@ -462,20 +590,43 @@ impl Problem {
         self.objective
     }
 
-    /// Checks that `free` are `n_free * N` finite free positions.
-    pub fn check_free_positions(&self, free: &[f64]) -> Result<()> {
-        let expected = self.n_free() * self.n_joints;
+    /// Checks that `free` are `n_positions` finite positions: the free knots', then the
+    /// tolerant via-points', each of those within its box (`position_bounds`).
+    pub fn check_positions(&self, free: &[f64]) -> Result<()> {
+        let expected = self.n_positions();
         if free.len() != expected {
             return Err(HstrajError::WrongLength {
-                quantity: "free_positions",
+                quantity: if self.tolerant.is_empty() { "free_positions" } else { "positions" },
                 expected,
-                hint: " (number of free knots x number of joints)",
+                hint: if self.tolerant.is_empty() {
+                    " (number of free knots x number of joints)"
+                } else {
+                    " (free knots x joints, then one per via-point entry with a tolerance)"
+                },
                 got: free.len(),
             });
         }
-        for (i, &q) in free.iter().enumerate() {
+        let n_free = self.n_free() * self.n_joints;
+        for (i, &q) in free[..n_free].iter().enumerate() {
             let index = Index::PointJoint { point: i / self.n_joints, joint: i % self.n_joints };
             check_finite("free_positions", index, q)?;
+        }
+        if !self.tolerant.is_empty() {
+            let (lower, upper) = self.position_bounds();
+            for (e, &entry) in self.tolerant.iter().enumerate() {
+                let (q, i) = (free[n_free + e], n_free + e);
+                let index = Index::PointJoint { point: entry / self.n_joints, joint: entry % self.n_joints };
+                check_finite("via_positions", index, q)?;
+                if q < lower[i] || q > upper[i] {
+                    return Err(HstrajError::OutsideBox {
+                        quantity: "via_positions",
+                        index,
+                        value: q,
+                        lower: lower[i],
+                        upper: upper[i],
+                    });
+                }
+            }
         }
         Ok(())
     }

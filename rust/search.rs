@@ -82,22 +82,25 @@ impl ConstraintHandling {
 
 /// How the search's variables beyond the intervals map to free positions: variable `x` in
 /// `[lower, upper]` is the position `low_j + (high_j - low_j) (x - lower) / (upper - lower)`
-/// of its joint j. The window is the joint's via-point range widened by a quarter of it on
-/// each side (optimal motions overshoot their via-points a little), cut to the position
-/// limits when there are any.
+/// of its joint j. A free position's window is the joint's via-point range widened by a
+/// quarter of it on each side (optimal motions overshoot their via-points a little), cut to
+/// the position limits when there are any; a tolerant via-point's is its box
+/// (`Problem::position_bounds`).
 #[derive(Debug, Clone)]
 pub struct PositionMap {
     lower: f64,
     span: f64,
+    /// One window per position of the decision vector.
     windows: Vec<(f64, f64)>,
-    /// The positions of the last candidate, `(n_free, N)` knot-major (empty without free
-    /// knots, so that the paper's spline takes the problem's own tables).
+    /// The positions of the last candidate (`Problem::n_positions`; empty without free knots
+    /// and tolerances, so that the paper's spline takes the problem's own tables).
     free: Vec<f64>,
 }
 
 impl PositionMap {
     pub fn new(problem: &Problem, (lower, upper): (f64, f64)) -> PositionMap {
-        let windows = (0..problem.n_joints())
+        let nj = problem.n_joints();
+        let joint_windows: Vec<(f64, f64)> = (0..nj)
             .map(|j| {
                 let w = problem.joint_waypoints(j);
                 let (low, high) = w.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &q| (l.min(q), h.max(q)));
@@ -108,16 +111,18 @@ impl PositionMap {
                 }
             })
             .collect();
-        PositionMap { lower, span: upper - lower, windows, free: vec![0.0; problem.n_free() * problem.n_joints()] }
+        let mut windows: Vec<(f64, f64)> = (0..problem.n_free() * nj).map(|i| joint_windows[i % nj]).collect();
+        let (low, high) = problem.position_bounds();
+        windows.extend(low.into_iter().zip(high).skip(problem.n_free() * nj));
+        PositionMap { lower, span: upper - lower, free: vec![0.0; windows.len()], windows }
     }
 
     /// The variables of free positions `q` (the inverse of `map`), clamped to the windows.
     pub fn unmap(&self, q: &[f64]) -> Vec<f64> {
-        let nj = self.windows.len();
         q.iter()
             .enumerate()
             .map(|(i, &v)| {
-                let (low, high) = self.windows[i % nj];
+                let (low, high) = self.windows[i];
                 let fraction = if high > low { ((v - low) / (high - low)).clamp(0.0, 1.0) } else { 0.5 };
                 self.lower + self.span * fraction
             })
@@ -127,10 +132,9 @@ impl PositionMap {
     /// The free positions of variables `x` (the part after the intervals).
     #[inline]
     pub fn map(&mut self, x: &[f64]) -> &[f64] {
-        let nj = self.windows.len();
-        for (i, (q, &v)) in self.free.iter_mut().zip(x).enumerate() {
-            let (low, high) = self.windows[i % nj];
-            *q = low + (high - low) * ((v - self.lower) / self.span);
+        for ((q, &v), &(low, high)) in self.free.iter_mut().zip(x).zip(&self.windows) {
+            // `min`: at the top of its range a position must not round past its box.
+            *q = (low + (high - low) * ((v - self.lower) / self.span)).min(high);
         }
         &self.free
     }
@@ -239,7 +243,8 @@ impl Fitness for Penalty<'_> {
 pub struct SearchResult {
     /// The best intervals found (scaled to feasibility under time scaling).
     pub intervals: Vec<f64>,
-    /// Their free positions, `(n_free, N)` knot-major (empty without free knots).
+    /// Their positions (`Problem::n_positions`: the free knots' `(n_free, N)` knot-major,
+    /// then the tolerant via-points'; empty without either).
     pub free_positions: Vec<f64>,
     pub score: Score,
     pub iterations: u64,
@@ -360,7 +365,7 @@ fn search_variables(
     }
     let (h, free) = z.split_at(problem.n_intervals());
     problem.check_intervals_named("starts", h)?;
-    problem.check_free_positions(free)?;
+    problem.check_positions(free)?;
     let factor = match constraints {
         ConstraintHandling::TimeScaling => bounds.1 / h.iter().fold(0.0, |m: f64, &v| m.max(v)),
         ConstraintHandling::Penalty { .. } => 1.0,

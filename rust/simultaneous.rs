@@ -7,8 +7,9 @@
 //! Variables, in this order (`Layout`):
 //!
 //! - `h`: the interval times (`n_knots - 1`);
-//! - the free positions, knot-major `(n_free, N)` (so `[h; free]` is the decision vector of
-//!   the reduced formulation, `nlp`);
+//! - the positions (`Problem::n_positions`): the free knots', knot-major `(n_free, N)`, then
+//!   the tolerant via-points' (so `[h; positions]` is the decision vector of the reduced
+//!   formulation, `nlp`);
 //! - `a`: the interior knot accelerations, knot-major `(n_knots - 2, N)` (the end knots have
 //!   zero acceleration; the two extra knots' positions follow from them, `spline`);
 //! - `lam_up`, `lam_down`: one velocity certificate auxiliary per interval, joint and side;
@@ -43,9 +44,10 @@ use crate::problem::{KnotKind, Problem};
 use crate::real::Real;
 use crate::trajectory::Trajectory;
 
-/// Most variables an element depends on (an interval of a path of three knots, both of
-/// whose ends are extra knots, has seven).
-pub const MAX_LOCAL: usize = 8;
+/// Most variables an element depends on: the interval between the two extra knots of a
+/// path of two via-points, both tolerant, has nine (its interval, the two next to it, two
+/// accelerations, the two via positions the extra knots follow, two certificates).
+pub const MAX_LOCAL: usize = 9;
 type H = Hyper<MAX_LOCAL>;
 type G = Gradient<MAX_LOCAL>;
 
@@ -57,9 +59,12 @@ const MAX_OUT: usize = 6;
 enum Position {
     Given(f64),
     Local(usize),
-    /// `given + h^2 a / 6`: an extra knot (`spline`: zero velocity at the end).
+    /// `given + h^2 a / 6`: an extra knot (`spline`: zero velocity at the end). With a
+    /// `base`, the end's position is that local variable instead of `given` (a tolerance
+    /// at the end).
     Extra {
         given: f64,
+        base: Option<usize>,
         h: usize,
         a: usize,
     },
@@ -67,6 +72,7 @@ enum Position {
     /// in motion (`ends`; `velocity` is the end velocity with its sign turned at the end).
     MovingExtra {
         given: f64,
+        base: Option<usize>,
         velocity: f64,
         acceleration: f64,
         h: usize,
@@ -128,7 +134,7 @@ impl Layout {
     fn new(problem: &Problem) -> Layout {
         let (n, nj) = (problem.n_knots(), problem.n_joints());
         let free = n - 1;
-        let accelerations = free + problem.n_free() * nj;
+        let accelerations = free + problem.n_positions();
         let velocity_certificates = accelerations + (n - 2) * nj;
         let position_certificates = velocity_certificates + 2 * (n - 1) * nj;
         let n_position = if problem.position_limits().is_some() { 4 * (n - 1) * nj } else { 0 };
@@ -143,7 +149,7 @@ impl Layout {
         }
     }
 
-    /// Length of the decision vector `[h; free]`.
+    /// Length of the decision vector `[h; positions]`.
     pub fn n_decision(&self) -> usize {
         self.accelerations
     }
@@ -368,6 +374,14 @@ impl SimultaneousNlp {
         let l = self.layout;
         let (mut lower, mut upper) = (vec![f64::NEG_INFINITY; l.n_variables], vec![f64::INFINITY; l.n_variables]);
         lower[..l.n_intervals].fill(interval_floor);
+        // The tolerant via positions' boxes. The free positions stay unbounded: the position
+        // certificates hold them within any position limits (bounds there too changed the
+        // interior-point path on free-knot problems with position limits).
+        let (low, high) = self.problem.position_bounds();
+        let vias = l.free + self.problem.n_free() * l.n_joints;
+        let skip = vias - l.free;
+        lower[vias..l.accelerations].copy_from_slice(&low[skip..]);
+        upper[vias..l.accelerations].copy_from_slice(&high[skip..]);
         let limits = self.problem.max_acceleration();
         for i in l.accelerations..l.velocity_certificates {
             let ac = limits[(i - l.accelerations) % l.n_joints];
@@ -464,6 +478,7 @@ impl SimultaneousNlp {
                 5 => self.add_element_hessian::<5>(element, x, objective_weight, lambda, values),
                 6 => self.add_element_hessian::<6>(element, x, objective_weight, lambda, values),
                 7 => self.add_element_hessian::<7>(element, x, objective_weight, lambda, values),
+                8 => self.add_element_hessian::<8>(element, x, objective_weight, lambda, values),
                 _ => self.add_element_hessian::<MAX_LOCAL>(element, x, objective_weight, lambda, values),
             }
         }
@@ -500,10 +515,14 @@ impl SimultaneousNlp {
             match e.q[slot] {
                 Position::Given(v) => T::from(v),
                 Position::Local(p) => x[p],
-                Position::Extra { given, h, a } => (x[h] * x[h] * x[a]).div_const(6.0).shift(given),
-                Position::MovingExtra { given, velocity, acceleration, h, a } => {
+                Position::Extra { given, base, h, a } => {
+                    let offset = (x[h] * x[h] * x[a]).div_const(6.0);
+                    base.map_or_else(|| offset.shift(given), |p| offset + x[p])
+                }
+                Position::MovingExtra { given, base, velocity, acceleration, h, a } => {
                     let hh = x[h] * x[h];
-                    (x[h].scale(velocity) + hh.scale(acceleration / 3.0) + (hh * x[a]).div_const(6.0)).shift(given)
+                    let offset = x[h].scale(velocity) + hh.scale(acceleration / 3.0) + (hh * x[a]).div_const(6.0);
+                    base.map_or_else(|| offset.shift(given), |p| offset + x[p])
                 }
             }
         };
@@ -597,8 +616,8 @@ impl SimultaneousNlp {
     pub fn start(&self, z: &[f64]) -> Option<Vec<f64>> {
         let l = self.layout;
         let (h, free) = z.split_at(l.n_intervals);
-        let free_positions: Vec<f64> = if free.is_empty() && self.problem.n_free() > 0 {
-            self.problem.default_free_positions()
+        let free_positions: Vec<f64> = if free.is_empty() && self.problem.n_positions() > 0 {
+            self.problem.default_positions()
         } else {
             free.to_vec()
         };
@@ -691,18 +710,29 @@ pub fn certify_cubic(p: [f64; 4]) -> (f64, f64) {
 
 /// Where knot `k`'s position of `joint` comes from.
 fn knot_position(problem: &Problem, layout: &Layout, locals: &mut Locals, k: usize, joint: usize) -> Position {
-    let (n, m) = (problem.n_knots(), problem.n_points());
+    let (n, m, nj) = (problem.n_knots(), problem.n_points(), layout.n_joints);
     let waypoints = problem.joint_waypoints(joint);
+    // The global variable of via-point v's position of this joint, where it has a tolerance.
+    let tolerant = |v: usize| {
+        let entries = problem.tolerant_entries();
+        entries.binary_search(&(v * nj + joint)).ok().map(|e| layout.free + problem.n_free() * nj + e)
+    };
     match problem.knot_kinds()[k] {
-        KnotKind::Via(v) => Position::Given(waypoints[v]),
-        KnotKind::Free(f) => Position::Local(locals.slot(layout.free + f * layout.n_joints + joint)),
+        KnotKind::Via(v) => match tolerant(v) {
+            Some(g) => Position::Local(locals.slot(g)),
+            None => Position::Given(waypoints[v]),
+        },
+        KnotKind::Free(f) => Position::Local(locals.slot(layout.free + f * nj + joint)),
         KnotKind::Extra => {
-            let (given, interval) = if k == 1 { (waypoints[0], 0) } else { (waypoints[m - 1], n - 2) };
+            let (point, interval) = if k == 1 { (0, 0) } else { (m - 1, n - 2) };
+            let given = waypoints[point];
             let (h, a) = (locals.slot(interval), locals.slot(layout.acceleration(k, joint)));
+            let base = tolerant(point).map(|g| locals.slot(g));
             match problem.end_states() {
-                None => Position::Extra { given, h, a },
+                None => Position::Extra { given, base, h, a },
                 Some(ends) if k == 1 => Position::MovingExtra {
                     given,
+                    base,
                     velocity: ends.start_velocity[joint],
                     acceleration: ends.start_acceleration[joint],
                     h,
@@ -710,6 +740,7 @@ fn knot_position(problem: &Problem, layout: &Layout, locals: &mut Locals, k: usi
                 },
                 Some(ends) => Position::MovingExtra {
                     given,
+                    base,
                     velocity: -ends.end_velocity[joint],
                     acceleration: ends.end_acceleration[joint],
                     h,
@@ -760,8 +791,11 @@ impl SimultaneousNlp {
         let l = self.layout;
         let mut scale = vec![1.0; l.n_variables];
         scale[..l.n_intervals].fill(mean_interval);
-        for (k, s) in scale[l.free..l.accelerations].iter_mut().enumerate() {
-            *s = self.problem.max_velocity()[k % l.n_joints] * mean_interval;
+        let joints = (0..self.problem.n_free() * l.n_joints)
+            .map(|k| k % l.n_joints)
+            .chain(self.problem.tolerant_entries().iter().map(|&e| e % l.n_joints));
+        for (s, j) in scale[l.free..l.accelerations].iter_mut().zip(joints) {
+            *s = self.problem.max_velocity()[j] * mean_interval;
         }
         for (k, s) in scale[l.accelerations..l.velocity_certificates].iter_mut().enumerate() {
             *s = self.problem.max_acceleration()[k % l.n_joints];

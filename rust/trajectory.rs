@@ -39,7 +39,7 @@ impl Trajectory {
         let (n, nj) = (problem.n_knots(), problem.n_joints());
         let (mut constants, mut differences) = (vec![0.0; n * nj], vec![0.0; (n - 1) * nj]);
         if !free.is_empty() {
-            problem.check_free_positions(free)?;
+            problem.check_positions(free)?;
         }
         problem.fill_knots(free, intervals, &mut constants, &mut differences);
         let mut system = SplineSystem::new(n);

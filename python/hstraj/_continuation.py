@@ -33,7 +33,9 @@ def insert_knots(result: Run, target: Problem, rule: str = "longest") -> np.ndar
     sub-interval `rule` picks (one of `INSERTIONS`) of its via-interval at its middle, at
     the position of the motion there (`Problem.insert_knots`: the core's, `rust/knots.rs`,
     which owns the knot layout)."""
-    return result.problem.insert_knots(result.intervals, result.free_positions, target, rule)
+    return result.problem.insert_knots(
+        result.intervals, result.free_positions, target, rule, via_positions=result.via_positions
+    )
 
 
 def levels(counts: Sequence[int]) -> List[List[int]]:
@@ -132,7 +134,7 @@ def interrupted_as(
 LOCAL_SOLVERS = ("native", "ipopt")
 
 
-def _solve_level(level: Problem, starts: List[np.ndarray], local: str, extra: Sequence[np.ndarray] = ()) -> List[Run]:
+def solve_level(level: Problem, starts: List[np.ndarray], local: str, extra: Sequence[np.ndarray] = ()) -> List[Run]:
     """The level's local solves from `starts`: IPOPT from each, or the native method from
     all of them and IPOPT (where casadi can be imported) from those it did not converge
     from; and the native method from the `extra` starts, whose results count where they
@@ -195,7 +197,7 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
             if level is problem and max(counts) <= RANDOM_UP_TO:
                 starts += random_starts(level, RANDOM_STARTS)
             extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if local == "native" and level is problem else ()
-            results = _solve_level(level, starts, local, extra)
+            results = solve_level(level, starts, local, extra)
             if not any(r.feasible or r.interrupted for r in results):
                 results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
             nit += sum(r.nit for r in results)

@@ -9,6 +9,8 @@ import threading
 import time
 from typing import Any, Callable, ClassVar, FrozenSet, Iterator, Mapping, Optional, Tuple
 
+import numpy as np
+
 from ._core import HarmonyConfig, SearchRun
 from ._errors import wrong_type
 from ._problem import Problem
@@ -137,7 +139,7 @@ class InBackground:
 def _as_run(problem: Problem, run: SearchRun, settings: dict, wall_time: float) -> Run:
     return Run(
         problem,
-        problem.variables(run.intervals, run.free_positions),
+        np.concatenate([run.intervals, run.positions]),
         method="hs",
         status=Status(run.status),
         nit=run.iterations,

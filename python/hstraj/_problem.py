@@ -47,6 +47,14 @@ class Problem:
         limit, and a jerk-limited motion must be able to hold the velocity within its limit
         from the start state (and into the end state). Time scaling does not hold for a motion
         in motion: its searches find their time scale numerically, and are slower.
+    via_tolerance : scalar, array (N,) or array (m, N), optional
+        How far (in joint units) the motion may pass from each via-point: it passes via-point
+        k of joint j anywhere within ``[waypoints[k, j] - tol, waypoints[k, j] + tol]`` (a box
+        per via-point in joint space, cut to the position limits), and the position there
+        becomes a decision variable. A scalar or one value per joint applies to the
+        intermediate via-points, the first and the last staying exact; an (m, N) array gives
+        every via-point's, the first and last included. 0 (the default) is exact passage.
+        `Result.via_positions` says where each was passed. Time scaling still holds.
 
     Raises `InvalidArgumentError` (a `ValueError`) for a bad value, naming the quantity, the
     joint and the value (an end state beyond its limit, say); `InfeasibleProblemError` when no
@@ -72,6 +80,7 @@ class Problem:
         start_acceleration=None,
         end_velocity=None,
         end_acceleration=None,
+        via_tolerance=None,
     ) -> None:
         points = as_float_array("waypoints", waypoints, 2)
         n = points.shape[1]
@@ -108,6 +117,7 @@ class Problem:
             as_float("jerk_weight", jerk_weight),
             counts if any(counts) or np.ndim(free_knots) == 1 else None,
             end_states,
+            None if via_tolerance is None else _tolerance_rows(via_tolerance, points.shape),
         )
         # The core's validated copies, read once (read-only arrays).
         core = self._core
@@ -119,6 +129,9 @@ class Problem:
         self._max_position = core.max_position
         # None at rest (zero states given are rest too: the core keeps none).
         self._end_states = core.end_states
+        # None for exact passage (all-zero tolerances too), else (m, N).
+        self._via_tolerance = core.via_tolerance
+        self._tolerant = np.array(core.tolerant_entries, dtype=np.intp)
 
     @classmethod
     def from_robot(cls, waypoints, joint_names, *, urdf=None, joint_limits=None, **overrides) -> "Problem":
@@ -168,7 +181,8 @@ class Problem:
         """A motion that starts in `state` (`Trajectory.state`: its position is the first
         via-point, its velocity and acceleration the start state) and passes through
         `waypoints` (rows, the via-points after the start; the last is the goal).
-        `keywords` are `Problem`'s (``end_velocity=``, ``free_knots=``, limits...)."""
+        `keywords` are `Problem`'s (``end_velocity=``, ``free_knots=``, limits...); an (m, N)
+        ``via_tolerance`` counts the state's position as its first row."""
         if not isinstance(state, State):
             raise wrong_type(f"state must be an hstraj.State (Trajectory.state), got {type(state).__name__}", "state")
         for name in ("start_velocity", "start_acceleration"):
@@ -214,6 +228,9 @@ class Problem:
             )
         arguments = source._arguments()
         counts = list(source.free_knots)[remaining[0] - 1 :]
+        if source._via_tolerance is not None:
+            # The start is the state's own position, exact.
+            arguments["via_tolerance"] = np.vstack([np.zeros(source.n_joints), source._via_tolerance[remaining]])
         arguments.update(
             waypoints=np.vstack([state.position, source.waypoints[remaining]]),
             free_knots=counts,
@@ -263,9 +280,36 @@ class Problem:
         return self._core.n_free
 
     @property
+    def n_positions(self) -> int:
+        """Positions in the decision vector after the intervals: the free knots' (``n_free *
+        N``, row by row), then one per via-point entry with a tolerance (`tolerant_entries`)."""
+        return self._core.n_positions
+
+    @property
     def n_variables(self) -> int:
-        """Decision variables: every interval time, then every free position."""
+        """Decision variables: every interval time, then every position (`n_positions`)."""
         return self._core.n_variables
+
+    @property
+    def via_tolerance(self) -> np.ndarray:
+        """(m, N) how far the motion may pass from each via-point (zeros: exact passage)."""
+        if self._via_tolerance is None:
+            zeros = np.zeros(self._waypoints.shape)
+            zeros.flags.writeable = False
+            return zeros
+        return self._via_tolerance
+
+    @property
+    def tolerant_entries(self) -> np.ndarray:
+        """Flat indices ``point * N + joint`` of the via-point entries with a tolerance, in
+        the order their positions take in the decision vector."""
+        return self._tolerant
+
+    @property
+    def position_bounds(self) -> "tuple[np.ndarray, np.ndarray]":
+        """(lower, upper), `n_positions` each: a free position within the position limits
+        (unbounded without), a tolerant via position within its box cut to them."""
+        return self._core.position_bounds
 
     @property
     def knot_kinds(self) -> np.ndarray:
@@ -346,45 +390,97 @@ class Problem:
     def _intervals(self, intervals, name: str = "intervals") -> np.ndarray:
         return as_float_array(name, intervals, 1)
 
-    def _free(self, free_positions) -> Optional[np.ndarray]:
-        """`free_positions` as a (n_free, N) array, or None (the defaults)."""
-        if free_positions is None:
+    def _positions(self, free_positions=None, via_positions=None) -> Optional[np.ndarray]:
+        """The positions of a decision vector (1-D, after the intervals: the free knots'
+        row by row, then the tolerant via-points' in `tolerant_entries` order) of
+        `free_positions` (n_free, N) and `via_positions` (m, N); None where both are None
+        (the defaults). The core checks them (finite, each in its box)."""
+        if free_positions is None and via_positions is None:
             return None
-        return np.ascontiguousarray(as_float_array("free_positions", free_positions, 2))
+        if free_positions is None:
+            free = self.default_free_positions.ravel()
+        else:
+            free = as_float_array("free_positions", free_positions, 2).ravel()
+        if via_positions is None:
+            return np.ascontiguousarray(np.concatenate([free, self._waypoints.ravel()[self._tolerant]]))
+        via = as_float_array("via_positions", via_positions, 2)
+        if via.shape != self._waypoints.shape:
+            raise invalid(
+                f"via_positions must have shape {self._waypoints.shape} (the waypoints'), got {via.shape}",
+                "via_positions",
+                value=via.shape,
+            )
+        exact = np.ones(via.size, dtype=bool)
+        exact[self._tolerant] = False
+        moved = np.flatnonzero(exact & (via.ravel() != self._waypoints.ravel()))
+        if moved.size:
+            k, j = divmod(int(moved[0]), self.n_joints)
+            raise invalid(
+                f"via_positions[point {k}, joint {j}] = {via[k, j]!r} must equal waypoints[point {k}, joint {j}] = "
+                f"{self._waypoints[k, j]!r} (that via-point has no tolerance for that joint)",
+                "via_positions",
+                index=(k, j),
+                joint=j,
+                value=float(via[k, j]),
+            )
+        return np.ascontiguousarray(np.concatenate([free, via.ravel()[self._tolerant]]))
 
-    def variables(self, intervals, free_positions=None) -> np.ndarray:
-        """The decision vector ``[intervals, free_positions.ravel()]`` (`n_variables` long)."""
+    def split_positions(self, positions) -> "tuple[np.ndarray, np.ndarray]":
+        """`(free_positions, via_positions)` of the positions of a decision vector (the
+        part after the intervals, `n_positions` long): the free knots' (n_free, N), and
+        where the motion passes each via-point (m, N: the waypoints, with the tolerant
+        entries' positions put in)."""
+        tail = as_float_array("positions", positions, 1)
+        n_free = self.n_free * self.n_joints
+        if tail.shape[0] != self.n_positions:
+            raise invalid(
+                f"positions must have length {self.n_positions}, got {tail.shape[0]}", "positions", value=tail.shape[0]
+            )
+        via = self._waypoints.copy()
+        via.ravel()[self._tolerant] = tail[n_free:]
+        return tail[:n_free].reshape(self.n_free, self.n_joints), via
+
+    def variables(self, intervals, free_positions=None, via_positions=None) -> np.ndarray:
+        """The decision vector ``[intervals, free positions, tolerant via positions]``
+        (`n_variables` long; by default the free knots on the straight line and the via
+        positions at the via-points)."""
         h = self._intervals(intervals)
         self._core.check_intervals(h)
-        free = self._free(free_positions)
-        free = self.default_free_positions if free is None else free
-        return np.concatenate([h, free.ravel()])
+        positions = self._positions(free_positions, via_positions)
+        if positions is None:
+            positions = self._positions(self.default_free_positions)
+        return np.concatenate([h, positions])
 
-    def evaluate(self, intervals, free_positions=None) -> Evaluation:
+    def evaluate(self, intervals, free_positions=None, via_positions=None) -> Evaluation:
         """Exact peaks, objective and feasibility of the motion with these interval times
-        (and free positions, (n_free, N); by default `default_free_positions`)."""
-        return self._core.evaluate(self._intervals(intervals), self._free(free_positions))
+        (and free positions, (n_free, N), by default `default_free_positions`; and where it
+        passes the via-points, (m, N), by default at them)."""
+        return self._core.evaluate(self._intervals(intervals), self._positions(free_positions, via_positions))
 
-    def objective(self, intervals, free_positions=None) -> float:
+    def objective(self, intervals, free_positions=None, via_positions=None) -> float:
         """``k_T N sum(h) + k_J sum_j integral(jerk_j^2)`` at these intervals (not rescaled)."""
-        return self._core.objective(self.variables(intervals, free_positions))
+        return self._core.objective(self.variables(intervals, free_positions, via_positions))
 
-    def trajectory(self, intervals, free_positions=None) -> Trajectory:
-        """The spline motion with these interval times (and free positions)."""
-        return Trajectory(self, self._intervals(intervals), free_positions)
+    def trajectory(self, intervals, free_positions=None, via_positions=None) -> Trajectory:
+        """The spline motion with these interval times (and free and via positions)."""
+        return Trajectory(self, self._intervals(intervals), free_positions, via_positions)
 
-    def insert_knots(self, intervals, free_positions, target: "Problem", rule: str = "longest") -> np.ndarray:
+    def insert_knots(
+        self, intervals, free_positions, target: "Problem", rule: str = "longest", via_positions=None
+    ) -> np.ndarray:
         """The decision vector of `target` (the same via-points with at least as many free
         knots per interval) describing this problem's motion at `intervals` and
-        `free_positions` (None for the defaults): each knot `target` has more splits the
-        sub-interval `rule` picks of its via-interval ("longest", "first" or "last"), at the
-        middle, at the motion's position there. The same motion, so as feasible and as fast:
-        a start for `target`'s local solvers (`solve(target, method="sqp", x0=...)`)."""
+        `free_positions` (None for the defaults; and `via_positions`): each knot `target`
+        has more splits the sub-interval `rule` picks of its via-interval ("longest",
+        "first" or "last"), at the middle, at the motion's position there. The same motion,
+        so as feasible and as fast: a start for `target`'s local solvers
+        (`solve(target, method="sqp", x0=...)`)."""
         if not isinstance(target, Problem):
             raise wrong_type(f"target must be an hstraj.Problem, got {type(target).__name__}", "target")
         if not isinstance(rule, str):
             raise wrong_type(f"rule must be a str ('longest', 'first' or 'last'), got {shown(rule)}", "rule")
-        return self._core.insert_knots(self._intervals(intervals), self._free(free_positions), target._core, rule)
+        positions = self._positions(free_positions, via_positions)
+        return self._core.insert_knots(self._intervals(intervals), positions, target._core, rule)
 
     def naive_start(self) -> np.ndarray:
         """Equal intervals scaled to the smallest feasible duration (`start_intervals`), with
@@ -395,7 +491,7 @@ class Problem:
     #: How much shorter `start_intervals` tries the end intervals of a motion in motion.
     END_INTERVAL_FRACTIONS = (1.0, 0.5, 0.25, 0.1, 0.05, 0.02, 0.01)
 
-    def start_intervals(self, shape, free_positions=None) -> np.ndarray:
+    def start_intervals(self, shape, free_positions=None, via_positions=None) -> np.ndarray:
         """Intervals of `shape` scaled to feasibility, as a start for a local method.
 
         At rest, `scale_to_limits`. In motion, a long first (or last) interval carries the
@@ -405,7 +501,7 @@ class Problem:
         problem at rest would scale it (an infeasible start the local methods move from).
         """
         d = self._intervals(shape, "shape")
-        free = self._free(free_positions)
+        free = self._positions(free_positions, via_positions)
         if self.at_rest:
             return d * self._core.score(d, free).scale
         best = None
@@ -418,27 +514,33 @@ class Problem:
         if best is not None:
             return best[1]
         at_rest = Problem(**{**self._arguments(), **dict.fromkeys(END_STATES)})
-        return at_rest.scale_to_limits(d, free_positions)
+        return at_rest.scale_to_limits(d, free_positions, via_positions)
 
     def decision_vector(self, x0, name: str = "x0") -> np.ndarray:
-        """`x0` as a full decision vector, checked: the intervals alone (free knots at their
-        default positions) or the intervals then the free positions; `name` is what errors
-        call it."""
+        """`x0` as a full decision vector, checked: the intervals alone (free knots and via
+        positions at their defaults) or the intervals then the positions (`n_variables`);
+        `name` is what errors call it."""
         start = as_float_array(name, x0, 1)
         lengths = sorted({self.n_intervals, self.n_variables})
         if start.shape[0] not in lengths:
             expected = " or ".join(map(str, lengths))
-            what = "the intervals, or the intervals then the free positions" if self.n_free else "one per interval"
+            what = (
+                "the intervals, or the intervals then the positions (the free knots', then the tolerant via-points')"
+                if self._tolerant.size
+                else "the intervals, or the intervals then the free positions"
+                if self.n_free
+                else "one per interval"
+            )
             raise invalid(
                 f"{name} must have length {expected} ({what}), got {start.shape[0]}", name, value=start.shape[0]
             )
-        if start.shape[0] == self.n_intervals and self.n_free:
+        if start.shape[0] == self.n_intervals and self.n_positions:
             start = self.variables(start)
         self._core.check_intervals(start[: self.n_intervals], name)
         self._core.check_variables(start)
         return start
 
-    def scale_to_limits(self, shape, free_positions=None) -> np.ndarray:
+    def scale_to_limits(self, shape, free_positions=None, via_positions=None) -> np.ndarray:
         """The intervals ``s * shape`` with the best scale s: in closed form at rest, found
         numerically in motion (where time scaling does not hold; infinite where no scale is
         feasible, see `start_intervals`).
@@ -449,12 +551,12 @@ class Problem:
         smoother is then better).
         """
         d = self._intervals(shape, "shape")
-        return d * self._core.score(d, self._free(free_positions)).scale
+        return d * self._core.score(d, self._positions(free_positions, via_positions)).scale
 
-    def score(self, shape, free_positions=None) -> Score:
+    def score(self, shape, free_positions=None, via_positions=None) -> Score:
         """`shape` scaled to its best scale (see `scale_to_limits`): scale, total time,
-        objective and position-limit violation. Free positions do not scale."""
-        return self._core.score(self._intervals(shape, "shape"), self._free(free_positions))
+        objective and position-limit violation. Positions do not scale."""
+        return self._core.score(self._intervals(shape, "shape"), self._positions(free_positions, via_positions))
 
     # -- Python protocol ---------------------------------------------------------------
     def _arguments(self) -> dict:
@@ -469,6 +571,7 @@ class Problem:
             jerk_weight=self.jerk_weight,
             free_knots=list(self.free_knots),
             joint_names=self._joint_names,
+            via_tolerance=self._via_tolerance,
             **{name: None if self._end_states is None else self._end_states[i] for i, name in enumerate(END_STATES)},
         )
 
@@ -479,7 +582,7 @@ class Problem:
         return {
             k: (None if v is None else (v.tolist() if hasattr(v, "tolist") else v))
             for k, v in self._arguments().items()
-            if not (v is None and k in END_STATES)
+            if not (v is None and k in OMITTED_WHEN_NONE)
         }
 
     @classmethod
@@ -505,6 +608,10 @@ class Problem:
         """The same via-points and limits with other free-knot counts."""
         return Problem(**{**self._arguments(), "free_knots": free_knots})
 
+    def with_via_tolerance(self, via_tolerance) -> "Problem":
+        """The same problem with other via tolerances (None or 0: exact passage)."""
+        return Problem(**{**self._arguments(), "via_tolerance": via_tolerance})
+
     def __reduce__(self):
         return (_rebuild_problem, (self._arguments(),))
 
@@ -527,6 +634,8 @@ class Problem:
             extra += f", time_weight={self.time_weight:g}, jerk_weight={self.jerk_weight:g}"
         if self._end_states is not None:
             extra += ", in motion at its ends"
+        if self._via_tolerance is not None:
+            extra += ", via tolerances"
         if self.n_free:
             counts = set(self.free_knots)
             extra += f", free_knots={counts.pop() if len(counts) == 1 else list(self.free_knots)}"
@@ -547,10 +656,48 @@ PROBLEM_KEYWORDS = {
     "start_acceleration",
     "end_velocity",
     "end_acceleration",
+    "via_tolerance",
 }
 
 #: The end states' keywords, in the core's order.
 END_STATES = ("start_velocity", "start_acceleration", "end_velocity", "end_acceleration")
+
+#: The keys `to_dict` leaves out at their default (rest, exact passage): a problem without
+#: them writes what it wrote before they existed.
+OMITTED_WHEN_NONE = (*END_STATES, "via_tolerance")
+
+
+def _tolerance_rows(value, shape) -> np.ndarray:
+    """`via_tolerance` as (m, N) rows: a scalar or one value per joint for the intermediate
+    via-points (the first and last exact), or (m, N) as given. The core checks the values."""
+    m, n = shape
+    try:
+        ndim = np.ndim(value)
+    except ValueError:  # ragged rows: as_float_array names the mistake
+        ndim = 2
+    if isinstance(value, (str, bytes)) or ndim > 2:
+        raise wrong_type(
+            f"via_tolerance must be a scalar, one value per joint or an (m, N) array, got {shown(value)}",
+            "via_tolerance",
+        )
+    if ndim == 2:
+        rows = as_float_array("via_tolerance", value, 2)
+        if rows.shape != (m, n):
+            raise invalid(
+                f"via_tolerance must be a scalar, {n} values (one per joint) or shape ({m}, {n}) (one per "
+                f"via-point and joint), got shape {rows.shape}",
+                "via_tolerance",
+                value=rows.shape,
+            )
+        return rows
+    row = as_joint_vector("via_tolerance", value, n)
+    if row.shape != (n,):
+        raise invalid(
+            f"via_tolerance must have {n} values (one per joint), got {row.shape[0]}", "via_tolerance", value=row.shape
+        )
+    rows = np.zeros((m, n))
+    rows[1:-1] = row
+    return rows
 
 
 #: Every key of `to_dict`, and those `from_dict` needs.

@@ -112,7 +112,7 @@ class Result(Run):
 
     @cached_property
     def trajectory(self) -> Trajectory:
-        return self.problem.trajectory(self.intervals, self.free_positions)
+        return self.problem.trajectory(self.intervals, self.free_positions, self.via_positions)
 
     def plot(self, path=None, *, units: str = "deg"):
         """The trajectory figure (see `Trajectory.plot`)."""
@@ -144,6 +144,8 @@ class Result(Run):
             "settings": dict(self.settings),
             "runs": [r._json_state(with_problem=False) for r in self.runs],
         }
+        if self.problem.tolerant_entries.size:
+            state["via_positions"] = self.via_positions.tolist()
         if with_problem:
             e = self.evaluation
             state = {
@@ -222,6 +224,12 @@ class Result(Run):
         if depth > 0 and reader.get("runs", objects_list, []):
             raise reader.error("runs", "must be empty in a run")
         x = np.concatenate([np.array(intervals, dtype=np.float64), np.array(free, dtype=np.float64).ravel()])
+        if problem.tolerant_entries.size:
+            via = reader.get("via_positions", rows_of_numbers)
+            if np.shape(via) != problem.waypoints.shape:
+                shape = f"must be {problem.n_points} rows of {problem.n_joints}"
+                raise reader.error("via_positions", shape, np.shape(via))
+            x = np.concatenate([x, np.array(via, dtype=np.float64).ravel()[problem.tolerant_entries]])
         fields = dict(
             method=reader.get("method", one_of(RESULT_METHODS)),
             # Version 1 had neither status nor message nor nfev; its runs had completed.

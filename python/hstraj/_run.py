@@ -103,8 +103,15 @@ class Run:
 
     @property
     def free_positions(self) -> np.ndarray:
-        """(n_free, N) the free knots' positions (the rest of `x`; empty without free knots)."""
-        return self.x[self.problem.n_intervals :].reshape(self.problem.n_free, self.problem.n_joints)
+        """(n_free, N) the free knots' positions (in `x` after the intervals; empty without
+        free knots)."""
+        return self.problem.split_positions(self.x[self.problem.n_intervals :])[0]
+
+    @property
+    def via_positions(self) -> np.ndarray:
+        """(m, N) where the motion passes each via-point: the waypoints, but for the entries
+        with a tolerance (the end of `x`), where it chose to pass within it."""
+        return self.problem.split_positions(self.x[self.problem.n_intervals :])[1]
 
     @property
     def iterations(self) -> int:
@@ -118,7 +125,7 @@ class Run:
     @cached_property
     def evaluation(self) -> Evaluation:
         """Exact peaks of the result."""
-        return self.problem.evaluate(self.intervals, self.free_positions)
+        return self.problem.evaluate(self.intervals, self.free_positions, self.via_positions)
 
     @property
     def fun(self) -> float:

@@ -22,6 +22,7 @@ from ._run import LocalOptions, Run
 from ._strategies import (
     SLSQP_UP_TO,
     auto_small,
+    exact_then_within_tolerances,
     local,
     search_and_polish,
     search_from_the_paper_spline,
@@ -50,6 +51,8 @@ Options = Union[SearchOptions, LocalOptions]
 
 def _auto(problem: Problem, options: SearchOptions) -> Run:
     chosen = choose(problem, options.given)
+    if chosen == "tolerances":
+        return exact_then_within_tolerances(problem, lambda exact: _auto(exact, options))
     if chosen == "long path":
         return solve_long_path(problem, problem.naive_start())
     if chosen == "portfolio":
@@ -126,10 +129,15 @@ def check_options(method: str, given: Iterable[str]) -> None:
 
 
 def choose(problem: Problem, wants_search: bool) -> str:
-    """The strategy the default ("auto") runs for `problem`: "hybrid" with free knots or
-    with Harmony Search settings given (`wants_search`), else by the number of via-points
-    (`AUTO_HS_UP_TO`) "portfolio" (`_strategies.auto_small`) or "long path"
-    (`_strategies.solve_long_path`). Pure: it solves nothing."""
+    """The strategy the default ("auto") runs for `problem`: with via tolerances (and no
+    Harmony Search settings given) "tolerances" (`_strategies.exact_then_within_tolerances`:
+    this choice for the problem with exact passage, then local solves within the
+    tolerances); "hybrid" with free knots or with Harmony Search settings given
+    (`wants_search`), else by the number of via-points (`AUTO_HS_UP_TO`) "portfolio"
+    (`_strategies.auto_small`) or "long path" (`_strategies.solve_long_path`). Pure: it
+    solves nothing."""
+    if problem.tolerant_entries.size and not wants_search:
+        return "tolerances"
     if problem.n_free or wants_search:
         return "hybrid"
     return "long path" if problem.n_points > AUTO_HS_UP_TO else "portfolio"

@@ -55,16 +55,22 @@ def solve_sqp(
     # variables and objective are of order one whatever the problem's units (unscaled, some
     # random problems stopped far above the optimum: BENCHMARKS.md).
     interval_unit = float(np.mean(start[:n]))
-    spread = float(np.max(np.ptp(problem.waypoints, axis=0))) if problem.n_free else 1.0
+    spread = float(np.max(np.ptp(problem.waypoints, axis=0))) if problem.n_positions else 1.0
     units = np.concatenate([np.full(n, interval_unit), np.full(start.shape[0] - n, spread or 1.0)])
     objective_unit = float(core.objective(start))
     nlp = core.reduced_nlp()  # one evaluator for the whole solve
     floor = 1e-6 * interval_unit
     evaluations = 0
+    # The tolerant via positions' boxes (the last entries; free positions are unbounded:
+    # the constraints hold them within any position limits).
+    tolerant = slice(n + problem.n_free * problem.n_joints, None)
+    box_low, box_high = (bound[problem.n_free * problem.n_joints :] for bound in problem.position_bounds)
 
     def to_variables(x):
         z = x * units
         z[:n] = np.maximum(z[:n], floor)
+        # SLSQP holds its bounds to rounding; the core refuses a position outside its box.
+        z[tolerant] = np.clip(z[tolerant], box_low, box_high)
         return z
 
     reached = [start / units]  # the last point SLSQP evaluated: where a Ctrl-C finds it
@@ -82,7 +88,6 @@ def solve_sqp(
         "fun": lambda x: nlp.constraints(to_variables(x)),
         "jac": lambda x: nlp.jacobian(to_variables(x)) * units,
     }
-    free_shape = (problem.n_free, problem.n_joints)
     began = time.perf_counter()
 
     def finish(z, otherwise):
@@ -98,8 +103,8 @@ def solve_sqp(
         # not the less violating (`Evaluation.rank_key`, the rule everywhere else): this point is where
         # the next pass restarts, and restarts from the least violating went to long detours
         # (a 31-joint Romeo problem of benches/robots.py: 1064 s instead of 23.1 s).
-        free = z[n:].reshape(free_shape) if problem.n_free else None
-        return (core.score(z[:n], free).violation > FEASIBILITY_TOLERANCE, core.objective(z))
+        positions = np.ascontiguousarray(z[n:]) if problem.n_positions else None
+        return (core.score(z[:n], positions).violation > FEASIBILITY_TOLERANCE, core.objective(z))
 
     # SLSQP started far from the optimum can stop on a failed line search ("positive
     # directional derivative"). Restarting it from its own end point, rescaled to
@@ -108,7 +113,9 @@ def solve_sqp(
     best = finish(start, start)
     iterations, messages, converged = 0, [], False
     point = start
-    bounds = [(floor / interval_unit, None)] * n + [(None, None)] * (start.shape[0] - n)
+    scaled_box = zip(box_low / units[tolerant], box_high / units[tolerant])
+    free_bounds = [(None, None)] * (problem.n_free * problem.n_joints)
+    bounds = [(floor / interval_unit, None)] * n + free_bounds + [(float(a), float(b)) for a, b in scaled_box]
     interrupted = False
     for _ in range(1 + options.restarts):
         try:

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from typing import Callable
 
 from . import _ipopt
-from ._continuation import continuation, insert_knots, interrupted_as
+from ._continuation import continuation, insert_knots, interrupted_as, solve_level
 from ._core import HarmonyConfig
 from ._hs import InBackground, harmony_search
 from ._ipopt import solve_ipopt
@@ -268,6 +269,64 @@ def auto_small(problem: Problem) -> Run:
         wall_time=time.perf_counter() - began,
         status=best.status,
         settings={"strategy": "best of SLSQP (naive start) and Harmony Search then SLSQP", **searched.settings},
+    )
+
+
+def exact_then_within_tolerances(problem: Problem, solve_exact: Callable[[Problem], Run]) -> Run:
+    """The default with via tolerances: the problem with exact passage solved by
+    `solve_exact` (the default of that problem), then local solves of `problem` from its
+    motion, which passes every via-point at its centre and so lies inside every box: SLSQP
+    up to `SLSQP_UP_TO` via-points (the long-path solve beyond), with free knots a
+    continuation level's solves (`_continuation.solve_level`: the native method, IPOPT where
+    it does not converge). The best of them and that motion, so never slower than exact
+    passage. Searching the tolerant problem from the start instead (its own continuation)
+    took 1.2-2.4x the time of exact passage on the paper's problem with 4 free knots, for
+    the same optima to 3e-9 (BENCHMARKS.md, "Via tolerances")."""
+    began = time.perf_counter()
+    exact = solve_exact(problem.with_via_tolerance(None))
+    start = problem.variables(exact.intervals, exact.free_positions)
+    kept = Run(
+        problem,
+        start,
+        method="auto",
+        status=exact.status,
+        message=f"{exact.message}; the motion with exact passage (no local solve improved on it within the tolerances)",
+        nit=exact.nit,
+        nfev=exact.nfev,
+        seed=exact.seed,
+        wall_time=exact.wall_time,
+        settings=exact.settings,
+    )
+    if exact.interrupted:
+        return kept
+    if problem.n_free:
+        relaxed = solve_level(problem, [start], "native")
+    elif problem.n_points <= SLSQP_UP_TO:
+        relaxed = [solve_sqp(problem, start)]
+    else:
+        relaxed = [solve_long_path(problem, start)]
+    wall_time = time.perf_counter() - began
+    nit, nfev = exact.nit + sum(r.nit for r in relaxed), exact.nfev + sum(r.nfev for r in relaxed)
+    if any(r.interrupted for r in relaxed):
+        return stop_here((*relaxed, kept), method="auto", nit=nit, nfev=nfev, wall_time=wall_time)
+    best = best_of((*relaxed, kept))
+    return Run(
+        problem,
+        best.x,
+        method="auto",
+        status=best.status,
+        message=best.message,
+        nit=nit,
+        nfev=nfev,
+        history=exact.history,
+        history_iterations=exact.history_iterations,
+        seed=exact.seed,
+        wall_time=wall_time,
+        settings={
+            **exact.settings,
+            "strategy": "exact passage first, then local solves within the via tolerances",
+            "exact_total_time": exact.total_time,
+        },
     )
 
 

@@ -41,14 +41,17 @@ class Trajectory:
     exactly at any times.
     """
 
-    def __init__(self, problem: "Problem", intervals, free_positions=None) -> None:
+    def __init__(self, problem: "Problem", intervals, free_positions=None, via_positions=None) -> None:
         self._problem = problem
         self._intervals = as_float_array("intervals", intervals, 1)
         self._intervals.setflags(write=False)
-        free = problem._free(free_positions)
-        self._core = problem._core.trajectory(self._intervals, free)
-        self._free_positions = problem.default_free_positions if free is None else free
+        positions = problem._positions(free_positions, via_positions)
+        self._core = problem._core.trajectory(self._intervals, positions)
+        if positions is None:
+            positions = problem._positions(problem.default_free_positions)
+        self._free_positions, self._via_positions = problem.split_positions(positions)
         self._free_positions.setflags(write=False)
+        self._via_positions.setflags(write=False)
         self._knot_times = self._core.knot_times
         self._knot_positions = self._core.knot_positions
         self._knot_accelerations = self._core.knot_accelerations
@@ -79,6 +82,12 @@ class Trajectory:
     def free_positions(self) -> np.ndarray:
         """(n_free, N) positions of the free knots (empty without free knots)."""
         return self._free_positions
+
+    @property
+    def via_positions(self) -> np.ndarray:
+        """(m, N) where the motion passes each via-point: the waypoints, but for the entries
+        with a tolerance (`Problem.via_tolerance`), where it chose to pass within it."""
+        return self._via_positions
 
     @property
     def knot_positions(self) -> np.ndarray:
@@ -204,7 +213,7 @@ class Trajectory:
         return plot_trajectory(self, path, units=units)
 
     def __reduce__(self):
-        return (Trajectory, (self._problem, self._intervals, self._free_positions))
+        return (Trajectory, (self._problem, self._intervals, self._free_positions, self._via_positions))
 
     def __repr__(self) -> str:
         return (

@@ -14,7 +14,7 @@ use super::config::PyHarmonyConfig;
 use super::errors::{internal_error, to_py, wrong_type};
 use super::reduced::PyReducedNlp;
 use super::results::{PyEvaluation, PyScore, PySearchRun};
-use super::simultaneous::PySimultaneousModel;
+use super::simultaneous::{Pair, PySimultaneousModel};
 use super::trajectory::PyTrajectory;
 use crate::ends::EndStates;
 use crate::error::HstrajError;
@@ -33,14 +33,15 @@ pub struct CoreProblem {
 }
 
 impl CoreProblem {
-    /// Free positions `(n_free, N)` as a knot-major slice, checked; `None` is the default
-    /// positions (an empty slice).
-    fn free<'a>(&self, array: &'a Option<PyReadonlyArray2<'_, f64>>) -> PyResult<&'a [f64]> {
+    /// The positions of a decision vector (`Problem::n_positions`: the free positions
+    /// knot-major, then the tolerant via-points'), checked; `None` is the default positions
+    /// (an empty slice).
+    fn free<'a>(&self, array: &'a Option<PyReadonlyArray1<'_, f64>>) -> PyResult<&'a [f64]> {
         let Some(array) = array else { return Ok(&[]) };
-        let free = array.as_slice().map_err(|_| {
-            wrong_type("free_positions", "free_positions must be a C-contiguous 2-D float64 array".into())
-        })?;
-        self.problem.check_free_positions(free).map_err(to_py)?;
+        let free = array
+            .as_slice()
+            .map_err(|_| wrong_type("positions", "positions must be a C-contiguous 1-D float64 array".into()))?;
+        self.problem.check_positions(free).map_err(to_py)?;
         Ok(free)
     }
 
@@ -49,7 +50,7 @@ impl CoreProblem {
         let z = sized("x", array, self.problem.n_variables(), DECISION_HINT)?;
         let n = self.problem.n_intervals();
         self.problem.check_intervals_named("x", &z[..n]).map_err(to_py)?;
-        self.problem.check_free_positions(&z[n..]).map_err(to_py)?;
+        self.problem.check_positions(&z[n..]).map_err(to_py)?;
         Ok(z)
     }
 
@@ -67,7 +68,7 @@ type NativeRunTuple<'py> = (Bound<'py, PyArray1<f64>>, &'static str, usize);
 #[pymethods]
 impl CoreProblem {
     #[new]
-    #[pyo3(signature = (waypoints, max_velocity, max_acceleration, max_jerk, min_position=None, max_position=None, time_weight=1.0, jerk_weight=0.0, free_knots=None, end_states=None))]
+    #[pyo3(signature = (waypoints, max_velocity, max_acceleration, max_jerk, min_position=None, max_position=None, time_weight=1.0, jerk_weight=0.0, free_knots=None, end_states=None, via_tolerance=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         waypoints: PyReadonlyArray2<'_, f64>,
@@ -80,6 +81,7 @@ impl CoreProblem {
         jerk_weight: f64,
         free_knots: Option<Vec<i64>>,
         end_states: Option<[PyReadonlyArray1<'_, f64>; 4]>,
+        via_tolerance: Option<PyReadonlyArray2<'_, f64>>,
     ) -> PyResult<Self> {
         let n_joints = waypoints.shape()[1];
         let rows = waypoints
@@ -135,6 +137,12 @@ impl CoreProblem {
                 })
                 .collect::<PyResult<Vec<usize>>>()?;
             problem = problem.with_free_knots(&counts).map_err(to_py)?;
+        }
+        if let Some(tolerance) = &via_tolerance {
+            let rows = tolerance.as_slice().map_err(|_| {
+                wrong_type("via_tolerance", "via_tolerance must be a C-contiguous 2-D float64 array".into())
+            })?;
+            problem = problem.with_via_tolerance(rows).map_err(to_py)?;
         }
         Ok(CoreProblem { problem })
     }
@@ -217,6 +225,28 @@ impl CoreProblem {
         });
         PyList::new(py, names)
     }
+    /// The via-points' tolerances `(m, N)`; `None` for exact passage.
+    #[getter]
+    fn via_tolerance(&self, py: Python<'_>) -> PyResult<Option<Py<PyArray2<f64>>>> {
+        let p = &self.problem;
+        p.via_tolerance().map(|t| matrix(py, p.n_points(), p.n_joints(), t.to_vec())).transpose()
+    }
+    /// The entries `point * N + joint` whose positions are decision variables, in order.
+    #[getter]
+    fn tolerant_entries(&self) -> Vec<usize> {
+        self.problem.tolerant_entries().to_vec()
+    }
+    /// Positions in a decision vector (free, then tolerant via-points').
+    #[getter]
+    fn n_positions(&self) -> usize {
+        self.problem.n_positions()
+    }
+    /// `(lower, upper)` of the positions of a decision vector (`Problem::position_bounds`).
+    #[getter]
+    fn position_bounds<'py>(&self, py: Python<'py>) -> Pair<'py, f64> {
+        let (lower, upper) = self.problem.position_bounds();
+        (PyArray1::from_vec(py, lower), PyArray1::from_vec(py, upper))
+    }
     /// The straight-line free positions `(n_free, N)` (`Problem::default_free_positions`).
     #[getter]
     fn default_free_positions(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
@@ -265,15 +295,15 @@ impl CoreProblem {
     }
 
     /// Exact peaks, objective and feasibility at `intervals` (and free positions).
-    #[pyo3(signature = (intervals, free_positions=None))]
+    #[pyo3(signature = (intervals, positions=None))]
     fn evaluate(
         &self,
         py: Python<'_>,
         intervals: PyReadonlyArray1<'_, f64>,
-        free_positions: Option<PyReadonlyArray2<'_, f64>>,
+        positions: Option<PyReadonlyArray1<'_, f64>>,
     ) -> PyResult<PyEvaluation> {
         let h = self.intervals("intervals", &intervals)?;
-        let free = self.free(&free_positions)?;
+        let free = self.free(&positions)?;
         let mut evaluator = Evaluator::new(&self.problem);
         let peaks = evaluator.peaks_with_positions(&self.problem, h, free);
         if !peaks.all_finite() {
@@ -284,25 +314,25 @@ impl CoreProblem {
 
     /// The shape scaled to its best feasible duration (for either objective); free positions
     /// do not scale.
-    #[pyo3(signature = (shape, free_positions=None))]
+    #[pyo3(signature = (shape, positions=None))]
     fn score(
         &self,
         shape: PyReadonlyArray1<'_, f64>,
-        free_positions: Option<PyReadonlyArray2<'_, f64>>,
+        positions: Option<PyReadonlyArray1<'_, f64>>,
     ) -> PyResult<PyScore> {
         let d = self.intervals("shape", &shape)?;
-        let free = self.free(&free_positions)?;
+        let free = self.free(&positions)?;
         Ok(Evaluator::new(&self.problem).score(&self.problem, d, free).into())
     }
 
     /// The spline motion at `intervals` (and free positions), solved once.
-    #[pyo3(signature = (intervals, free_positions=None))]
+    #[pyo3(signature = (intervals, positions=None))]
     fn trajectory(
         &self,
         intervals: PyReadonlyArray1<'_, f64>,
-        free_positions: Option<PyReadonlyArray2<'_, f64>>,
+        positions: Option<PyReadonlyArray1<'_, f64>>,
     ) -> PyResult<PyTrajectory> {
-        let free = self.free(&free_positions)?;
+        let free = self.free(&positions)?;
         let trajectory = Trajectory::new(&self.problem, slice("intervals", &intervals)?, free).map_err(to_py)?;
         Ok(PyTrajectory::new(trajectory))
     }
@@ -312,17 +342,17 @@ impl CoreProblem {
     /// each knot `target` has more splits the sub-interval `rule` picks ("longest", "first"
     /// or "last" of its via-interval), at the middle, at the motion's position there
     /// (`knots::insert_knots`).
-    #[pyo3(signature = (intervals, free_positions, target, rule))]
+    #[pyo3(signature = (intervals, positions, target, rule))]
     fn insert_knots<'py>(
         &self,
         py: Python<'py>,
         intervals: PyReadonlyArray1<'py, f64>,
-        free_positions: Option<PyReadonlyArray2<'py, f64>>,
+        positions: Option<PyReadonlyArray1<'py, f64>>,
         target: &CoreProblem,
         rule: &str,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let rule = Insertion::from_name(rule).map_err(to_py)?;
-        let free = self.free(&free_positions)?;
+        let free = self.free(&positions)?;
         let h = self.intervals("intervals", &intervals)?;
         let z = insert_knots(&self.problem, h, free, &target.problem, rule).map_err(to_py)?;
         Ok(PyArray1::from_vec(py, z))
@@ -386,7 +416,7 @@ impl CoreProblem {
             }
             (Ok(result), None) => result.map_err(to_py)?,
         };
-        results.into_iter().map(|run| PySearchRun::new(py, &self.problem, run)).collect()
+        results.into_iter().map(|run| PySearchRun::new(py, run)).collect()
     }
 
     /// The native interior-point method (`native`) from every row of `starts` (decision
@@ -444,7 +474,7 @@ impl CoreProblem {
         let starts: Vec<&[f64]> = (0..rows).map(|r| &values[r * width..(r + 1) * width]).collect();
         for z in &starts {
             self.problem.check_intervals_named("starts", &z[..n]).map_err(to_py)?;
-            self.problem.check_free_positions(&z[n..]).map_err(to_py)?;
+            self.problem.check_positions(&z[n..]).map_err(to_py)?;
         }
         let variables: Vec<native::Variables> = match variables {
             None => vec![native::Variables::Raw; rows],

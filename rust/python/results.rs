@@ -1,11 +1,11 @@
 //! Frozen result types that wrap the core's own (the tokenizers pattern: getters over a
 //! Rust value, no dicts or positional tuples across the boundary).
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use super::arrays::{counts, matrix, slice, vector};
+use super::arrays::{counts, slice, vector};
 use super::errors::{internal_error, to_py};
 use crate::error::HstrajError;
 use crate::evaluate::{objective_at, Peaks, Score};
@@ -244,7 +244,7 @@ impl PyScore {
 #[pyclass(module = "hstraj._core", name = "SearchRun", frozen)]
 pub struct PySearchRun {
     intervals: Py<PyArray1<f64>>,
-    free_positions: Py<PyArray2<f64>>,
+    positions: Py<PyArray1<f64>>,
     history: Py<PyArray1<f64>>,
     history_iterations: Py<PyArray1<i64>>,
     #[pyo3(get)]
@@ -266,11 +266,11 @@ pub struct PySearchRun {
 }
 
 impl PySearchRun {
-    pub fn new(py: Python<'_>, problem: &Problem, run: SearchResult) -> PyResult<PySearchRun> {
+    pub fn new(py: Python<'_>, run: SearchResult) -> PyResult<PySearchRun> {
         let (its, best): (Vec<u64>, Vec<f64>) = run.history.into_iter().unzip();
         Ok(PySearchRun {
             intervals: vector(py, &run.intervals)?,
-            free_positions: matrix(py, problem.n_free(), problem.n_joints(), run.free_positions)?,
+            positions: vector(py, &run.free_positions)?,
             history: vector(py, &best)?,
             history_iterations: counts(py, &its)?,
             total_time: run.score.total_time,
@@ -291,10 +291,11 @@ impl PySearchRun {
     fn intervals(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
         self.intervals.clone_ref(py)
     }
-    /// Free positions of the best point, `(n_free, N)`.
+    /// The positions of the best point (`Problem::n_positions`: the free knots' knot-major,
+    /// then the tolerant via-points').
     #[getter]
-    fn free_positions(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
-        self.free_positions.clone_ref(py)
+    fn positions(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.positions.clone_ref(py)
     }
     /// Best total time along the run, at `history_iterations`.
     #[getter]

@@ -26,7 +26,7 @@ impl PySimultaneousModel {
 }
 
 /// A `(lower, upper)` pair of numpy vectors.
-type Pair<'py, T> = (Bound<'py, PyArray1<T>>, Bound<'py, PyArray1<T>>);
+pub(super) type Pair<'py, T> = (Bound<'py, PyArray1<T>>, Bound<'py, PyArray1<T>>);
 
 fn indices<'py>(py: Python<'py>, values: &[usize]) -> Bound<'py, PyArray1<i64>> {
     PyArray1::from_vec(py, values.iter().map(|&v| v as i64).collect())
