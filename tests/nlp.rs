@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{random_problem, with_moving_ends};
+use common::{moved_vias, random_problem, with_moving_ends, with_tolerance};
 use hstraj::nlp::{constraint_count, NlpEvaluator};
 use hstraj::paper::paper_problem;
 use hstraj::Evaluator;
@@ -34,6 +34,14 @@ fn cases() -> Vec<(hstraj::Problem, Vec<f64>)> {
     let problem = with_moving_ends(random_problem(130, 3, 4).0, 4).with_free_knots(&[1, 0, 2]).unwrap();
     let mut z: Vec<f64> = (0..problem.n_intervals()).map(|i| 0.5 + 0.1 * (i % 5) as f64).collect();
     z.extend(problem.default_free_positions().iter().enumerate().map(|(i, q)| q + 3.0 * ((i % 7) as f64 - 3.0)));
+    out.push((problem, z));
+    // Via tolerances, at the intermediate via-points and (with free knots) at the ends.
+    let problem = with_tolerance(paper_problem(), 0.05, false);
+    out.push((problem.clone(), [vec![0.7, 2.1, 3.0, 1.8, 0.9], moved_vias(&problem)].concat()));
+    let problem = with_tolerance(random_problem(140, 3, 4).0.with_free_knots(&[1, 0, 2]).unwrap(), 2.0, true);
+    let mut z: Vec<f64> = (0..problem.n_intervals()).map(|i| 0.5 + 0.1 * (i % 5) as f64).collect();
+    z.extend(problem.default_free_positions().iter().enumerate().map(|(i, q)| q + 3.0 * ((i % 7) as f64 - 3.0)));
+    z.extend(moved_vias(&problem));
     out.push((problem, z));
     out
 }

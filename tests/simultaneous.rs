@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{random_problem, with_moving_ends};
+use common::{moved_vias, random_problem, with_moving_ends, with_tolerance};
 use hstraj::paper::paper_problem;
 use hstraj::simultaneous::{certify_cubic, SimultaneousNlp};
 use hstraj::{Evaluator, Objective, Problem};
@@ -31,7 +31,7 @@ fn cases() -> Vec<(Problem, Vec<f64>)> {
         out.push(random_problem(300 + seed as u64, joints, points));
     }
     let jerk = paper_problem().with_objective(Objective { time_weight: 1.0, jerk_weight: 0.01 }).unwrap();
-    out.push((jerk, paper_h));
+    out.push((jerk, paper_h.clone()));
     for (problem, counts) in
         [(paper_problem(), vec![1, 2, 1]), (with_limits(random_problem(320, 3, 3).0, 5.0), vec![2, 1])]
     {
@@ -49,6 +49,18 @@ fn cases() -> Vec<(Problem, Vec<f64>)> {
     let last = z.len() - 1;
     (z[0], z[last]) = (0.02, 0.02);
     z.extend(problem.default_free_positions().iter().enumerate().map(|(i, q)| q + 3.0 * ((i % 7) as f64 - 3.0)));
+    out.push((problem, z));
+    // Via tolerances (the positions there are variables): interior ones with position
+    // limits; tolerant ends of a path of two via-points in motion (its interval between the
+    // extra knots has `MAX_LOCAL` variables); free knots with tolerant ends.
+    let problem = with_tolerance(with_limits(paper_problem(), 2.0), 0.05, false);
+    out.push((problem.clone(), [paper_h.clone(), moved_vias(&problem)].concat()));
+    let problem = with_tolerance(with_limits(with_moving_ends(random_problem(340, 3, 2).0, 3), 40.0), 2.0, true);
+    out.push((problem.clone(), [vec![0.02, 1.5, 0.02], moved_vias(&problem)].concat()));
+    let problem = with_tolerance(paper_problem().with_free_knots(&[1, 0, 2]).unwrap(), 0.03, true);
+    let mut z: Vec<f64> = (0..problem.n_intervals()).map(|i| 0.5 + 0.1 * (i % 5) as f64).collect();
+    z.extend(problem.default_free_positions().iter().enumerate().map(|(i, q)| q + 3.0 * ((i % 7) as f64 - 3.0)));
+    z.extend(moved_vias(&problem));
     out.push((problem, z));
     out
 }

@@ -157,3 +157,23 @@ pub fn sampled_peaks(problem: &Problem, joint: usize, h: &[f64], per_interval: u
     }
     peaks
 }
+
+/// `problem` with `tolerance` at every joint of the intermediate via-points, and of the first
+/// and last ones too with `ends` (`Problem::with_via_tolerance`, row-major `(m, N)`).
+pub fn with_tolerance(problem: Problem, tolerance: f64, ends: bool) -> Problem {
+    let (m, nj) = (problem.n_points(), problem.n_joints());
+    let rows: Vec<f64> =
+        (0..m * nj).map(|i| if ends || (i / nj > 0 && i / nj < m - 1) { tolerance } else { 0.0 }).collect();
+    problem.with_via_tolerance(&rows).unwrap()
+}
+
+/// Positions of the tolerant via-points (`Problem::tolerant_entries`), each moved off its
+/// via-point by a fixed fraction of its tolerance in [-0.6, 0.6]: inside its box.
+pub fn moved_vias(problem: &Problem) -> Vec<f64> {
+    let (nj, tolerance) = (problem.n_joints(), problem.via_tolerance().unwrap());
+    problem
+        .tolerant_entries()
+        .iter()
+        .map(|&e| problem.joint_waypoints(e % nj)[e / nj] + tolerance[e] * 0.3 * ((e % 5) as f64 - 2.0))
+        .collect()
+}
