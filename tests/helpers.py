@@ -3,11 +3,30 @@ the independent checks of a motion (dense sampling against the limits and the ex
 Imported by the tests as `helpers`; `conftest.py` keeps only the fixtures."""
 
 import numpy as np
+import pytest
 
 import hstraj
 
 #: The paper's formulation's global optimum on its problem (s): README, "Results".
 PAPER_OPTIMUM = 8.530954416844
+
+
+#: Every method of `solve`, with the settings the tests run it with (short searches).
+METHODS = {
+    "auto": {},
+    "hs": {"iterations": 20_000},
+    "sqp": {},
+    "ipopt": {},
+    "hybrid": {"iterations": 20_000},
+}
+
+
+def solve_with(problem: hstraj.Problem, method: str):
+    """`solve(problem, method)` with the tests' settings of `METHODS` (skipped for "ipopt"
+    where casadi is not installed)."""
+    if method == "ipopt" and not hstraj._ipopt.available():
+        pytest.skip("casadi is not installed")
+    return hstraj.solve(problem, method, **METHODS[method])
 
 
 def random_problem(seed: int, n_joints: int, n_points: int, **kwargs) -> hstraj.Problem:
@@ -42,7 +61,7 @@ def assert_respects_limits_densely(result, samples=100_001):
     """Every limit holds (to 1e-9) on a dense uniform sampling of the result's motion,
     position limits included."""
     problem = result.problem  # a Result or a back end's Run: the trajectory from the problem
-    tr = problem.trajectory(result.intervals, result.free_positions)
+    tr = problem.trajectory(result.intervals, result.free_positions, result.via_positions)
     s = tr.sample(np.linspace(0, tr.duration, samples))
     slack = 1 + 1e-9
     assert np.all(np.abs(s.velocity).max(axis=0) <= problem.max_velocity * slack)

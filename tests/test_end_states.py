@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import hstraj
-from helpers import assert_respects_limits_densely, random_problem, with_limits
+from helpers import METHODS, assert_respects_limits_densely, random_problem, solve_with, with_limits
 from hstraj._problem import END_STATES
 
 
@@ -51,22 +51,12 @@ CASES = {
     # Limits 20 degrees outside the via-points, and states each joint can brake within them.
     "paper, position limits": moving(with_limits(PAPER, 20.0), 4, fraction=0.2),
 }
-METHODS = {
-    "auto": {},
-    "hs": {"iterations": 20_000},
-    "sqp": {},
-    "ipopt": {},
-    "hybrid": {"iterations": 20_000},
-}
 
 
 @pytest.mark.parametrize("case", CASES)
 @pytest.mark.parametrize("method", METHODS)
 def test_every_method_meets_the_end_states_within_every_limit(case, method):
-    if method == "ipopt" and not hstraj._ipopt.available():
-        pytest.skip("casadi is not installed")
-    problem = CASES[case]
-    result = hstraj.solve(problem, method, **METHODS[method])
+    result = solve_with(CASES[case], method)
     # A local method from the naive start may stop short of an optimum (SLSQP on a line
     # search); every result is feasible, and the default's converged.
     assert result.feasible, result.message

@@ -5,7 +5,9 @@ joint), ``max_velocity``, ``max_acceleration``, ``max_jerk`` (a list per joint, 
 number for all), optionally ``min_position``, ``max_position``, ``time_weight``,
 ``jerk_weight``, ``free_knots`` (a count for every interval between via-points, or one per
 interval), ``start_velocity``, ``start_acceleration``, ``end_velocity``,
-``end_acceleration`` (per joint or one number; rest by default), ``joint_names``, ``units``,
+``end_acceleration`` (per joint or one number; rest by default), ``via_tolerance`` (one
+number or one per joint for the intermediate via-points, or a row per via-point; exact
+passage by default), ``joint_names``, ``units``,
 and a ``[solver]`` table with any keyword of `hstraj.solve`
 (``iterations``, ``seed``, ``method``, ``runs``, ``hms``, ``hmcr``, ``par``, ``bw``,
 ``variant``, ...).

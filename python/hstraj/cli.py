@@ -118,6 +118,10 @@ def report(result: Result, args: argparse.Namespace) -> int:
         print(f"free knot positions ({result.problem.n_free} x {result.problem.n_joints}), row by row:")
         for row in result.free_positions:
             print("  " + "  ".join(f"{q:10.4f}" for q in row))
+    if result.problem.tolerant_entries.size:
+        print(f"where the motion passes the via-points (within via_tolerance, {args.units}), row by row:")
+        for row in result.via_positions:
+            print("  " + "  ".join(f"{q:10.4f}" for q in row))
     print()
     print(format_limits_table(result, args.units))
     write_outputs(result, args)
@@ -204,7 +208,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="solve a problem file (TOML or JSON)",
         description="Solve a problem file. Keys: waypoints (rows are via-points), max_velocity, "
         "max_acceleration, max_jerk; optional min_position, max_position, time_weight, jerk_weight, "
-        "free_knots, start_velocity, start_acceleration, end_velocity, end_acceleration, joint_names, units, "
+        "free_knots, start_velocity, start_acceleration, end_velocity, end_acceleration, via_tolerance, joint_names, "
+        "units, "
         "and a [solver] table of hstraj.solve settings. With urdf = and/or "
         "joint_limits = (the robot's URDF and MoveIt joint_limits.yaml, paths relative to the file) the limits "
         "come from those files and joint_names is required. Flags override the file.",

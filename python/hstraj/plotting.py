@@ -2,8 +2,8 @@
 
 `plot_trajectory` lays out the paper's Figures 1 to 6 as one grid: a row per joint, columns
 position, velocity, acceleration and jerk against time, with the limits dashed and the knots
-marked (the extra knots hollow, free knots as diamonds). `plot_convergence` draws the best total time against
-iteration.
+marked (the extra knots hollow, free knots as diamonds) and each via-point's tolerance box
+drawn around it. `plot_convergence` draws the best total time against iteration.
 """
 
 from __future__ import annotations
@@ -25,6 +25,35 @@ def _pyplot():
     except ImportError as err:  # pragma: no cover - depends on the environment
         raise ImportError('plotting needs matplotlib: pip install "hstraj[plot]"') from err
     return plt
+
+
+def _draw_via_boxes(ax, trajectory: "Trajectory", joint: int, scale: float = 1.0, color: str = "C1") -> None:
+    """The tolerance box of every via-point of `joint` that has one (`Problem.via_tolerance`),
+    in position over `scale`: as tall as the box, a sliver of the motion wide, centred on
+    the via knot's time; the given via-point marked inside it. Each has the gid "via box"."""
+    from matplotlib.patches import Rectangle
+
+    problem = trajectory.problem
+    tolerance = problem.via_tolerance[:, joint]
+    times = trajectory.knot_times[trajectory.knot_kinds == "via"]
+    width = 0.012 * trajectory.duration
+    for k in np.flatnonzero(tolerance > 0):
+        centre = problem.waypoints[k, joint]
+        low, high = centre - tolerance[k], centre + tolerance[k]
+        if problem.min_position is not None and problem.max_position is not None:
+            low, high = max(low, problem.min_position[joint]), min(high, problem.max_position[joint])
+        box = Rectangle(
+            (times[k] - width / 2, low / scale),
+            width,
+            (high - low) / scale,
+            facecolor=color,
+            edgecolor=color,
+            alpha=0.25,
+            lw=0.8,
+            gid="via box",
+        )
+        ax.add_patch(box)
+        ax.plot([times[k]], [centre / scale], "x", color=color, ms=4)
 
 
 def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, units: str = "deg", samples: int = 2000):
@@ -57,6 +86,8 @@ def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, uni
             if limit is not None:
                 for sign in (1, -1):
                     ax.axhline(sign * limit[j], color="C3", ls="--", lw=0.9)
+            if name == "position":
+                _draw_via_boxes(ax, trajectory, j)
             if name == "position" and problem.min_position is not None and problem.max_position is not None:
                 for bound in (problem.min_position[j], problem.max_position[j]):
                     ax.axhline(bound, color="C3", ls="--", lw=0.9)
@@ -72,10 +103,11 @@ def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, uni
     fig.suptitle(
         f"clamped cubic spline trajectory, T = {trajectory.duration:.5f} s "
         + (
-            "(dots: via-points, hollow: extra knots, diamonds: free knots, dashed: limits)"
+            "(dots: via-points, hollow: extra knots, diamonds: free knots, dashed: limits"
             if free.any()
-            else "(dots: via-points, hollow: extra knots, dashed: limits)"
+            else "(dots: via-points, hollow: extra knots, dashed: limits"
         )
+        + (", boxes: via tolerances)" if problem.tolerant_entries.size else ")")
     )
     fig.tight_layout()
     if path is not None:
@@ -132,6 +164,8 @@ def plot_side_by_side(results: "Sequence[Result]", path: Optional[str] = None, *
                 ax.plot(
                     t, y[:, j], lw=1.2, drawstyle="steps-post" if name == "jerk" else "default", label=f"joint {j + 1}"
                 )
+                if name == "position":
+                    _draw_via_boxes(ax, tr, j, color=f"C{j % 10}")
             if limit:
                 for sign in (1, -1):
                     ax.axhline(sign, color="C3", ls="--", lw=0.9)
