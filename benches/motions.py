@@ -1,8 +1,15 @@
-"""Motions that start and end in motion (issue 19): re-planning from mid-motion, and every
-method on random problems with random admissible end states.
+"""Motions as robots run them (issue 19): via tolerances, re-planning from mid-motion, and
+every method on random problems with random admissible end states.
 
-    python benches/motions.py              # the tables of BENCHMARKS.md, "Motions in motion"
-    python benches/motions.py --quick      # fewer problems and starts
+    python benches/motions.py              # the tables of BENCHMARKS.md, "Via tolerances"
+                                           # and "Motions in motion"
+    python benches/motions.py --quick      # fewer problems, starts and repeats
+
+Via tolerances: the paper's problem with every intermediate via-point's tolerance 1, 2 and 5
+degrees, e = 0 and 4. The default's total time and wall time against exact passage (solved
+in turn with it, medians), the largest distance from a box (negative: inside) of the motion
+sampled at each via knot, and the tolerant problem's own continuation ("hybrid": Harmony
+Search of e = 0, then every level with the tolerances) for comparison.
 
 Re-plan: the default's e = 4 optimum of the paper's problem, cut at t (3 s is the issue's
 target), re-planned from its state there through the remaining via-points with e = 4: its
@@ -71,6 +78,45 @@ def timed(function, repeat: int):
     return out, statistics.median(times)
 
 
+def outside_the_boxes(result) -> float:
+    """The largest distance of the motion, sampled at its via knots, outside its box (as a
+    fraction of the tolerance where there is one; negative inside)."""
+    p, tr = result.problem, result.trajectory
+    at_vias = tr.sample(tr.knot_times[p.knot_kinds == "via"]).position
+    tolerant = p.via_tolerance > 0
+    offset = np.abs(at_vias - p.waypoints)
+    return float(np.max((offset[tolerant] - p.via_tolerance[tolerant]) / p.via_tolerance[tolerant]))
+
+
+def tolerance_table(degrees, free_knots, repeat: int) -> None:
+    print(
+        "| e | tolerance (deg) | total time (s) | against exact | own continuation (s) "
+        "| outside the boxes (max, of the tolerance) | wall (median) | against exact |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for e in free_knots:
+        exact_problem = hstraj.paper_problem().with_free_knots(e)
+        problems = [exact_problem.with_via_tolerance(d) for d in degrees]
+        walls = {d: [] for d in (0, *degrees)}
+        results = {}
+        for _ in range(repeat):  # in turn, so that the ratios are side by side
+            for d, problem in zip((0, *degrees), (exact_problem, *problems)):
+                began = time.perf_counter()
+                results[d] = hstraj.solve(problem)
+                walls[d].append(time.perf_counter() - began)
+        exact, exact_wall = results[0], statistics.median(walls[0])
+        print(f"| {e} | 0 | {exact.total_time:.9f} | | | | {exact_wall:.3f} s | |")
+        for d, problem in zip(degrees, problems):
+            r, wall = results[d], statistics.median(walls[d])
+            assert r.feasible and feasible_densely(r)
+            own = hstraj.solve(problem, "hybrid")
+            print(
+                f"| {e} | {d:g} | {r.total_time:.9f} | {r.total_time / exact.total_time - 1:+.3%} | "
+                f"{own.total_time:.9f} | {outside_the_boxes(r):+.1e} | {wall:.3f} s | {wall / exact_wall:.2f}x |",
+                flush=True,
+            )
+
+
 def replan_table(cuts, repeat: int) -> None:
     paper = hstraj.paper_problem().with_free_knots(4)
     original, wall = timed(lambda: hstraj.solve(paper), 1)
@@ -137,6 +183,8 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer problems, starts and repeats")
     args = parser.parse_args()
     repeat = 1 if args.quick else 3
+    tolerance_table((1.0, 2.0, 5.0), (0,) if args.quick else (0, 4), repeat)
+    print()
     replan_table([3.0] if args.quick else [1.0, 3.0, 5.5], repeat)
     print()
     cases = [(2, 3, 0), (3, 4, 0), (6, 4, 0), (4, 6, 0), (7, 6, 0), (6, 8, 0), (3, 4, 1), (6, 4, 1)]

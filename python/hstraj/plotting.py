@@ -27,16 +27,19 @@ def _pyplot():
     return plt
 
 
-def _draw_via_boxes(ax, trajectory: "Trajectory", joint: int, scale: float = 1.0, color: str = "C1") -> None:
+def draw_via_boxes(
+    ax, trajectory: "Trajectory", joint: int, scale: float = 1.0, color: str = "C1", width: float = 0.012
+) -> None:
     """The tolerance box of every via-point of `joint` that has one (`Problem.via_tolerance`),
-    in position over `scale`: as tall as the box, a sliver of the motion wide, centred on
-    the via knot's time; the given via-point marked inside it. Each has the gid "via box"."""
+    in position over `scale`: as tall as the box, `width` of the motion's duration wide,
+    centred on the via knot's time; the given via-point marked inside it. Each has the gid
+    "via box"."""
     from matplotlib.patches import Rectangle
 
     problem = trajectory.problem
     tolerance = problem.via_tolerance[:, joint]
     times = trajectory.knot_times[trajectory.knot_kinds == "via"]
-    width = 0.012 * trajectory.duration
+    width = width * trajectory.duration
     for k in np.flatnonzero(tolerance > 0):
         centre = problem.waypoints[k, joint]
         low, high = centre - tolerance[k], centre + tolerance[k]
@@ -87,7 +90,7 @@ def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, uni
                 for sign in (1, -1):
                     ax.axhline(sign * limit[j], color="C3", ls="--", lw=0.9)
             if name == "position":
-                _draw_via_boxes(ax, trajectory, j)
+                draw_via_boxes(ax, trajectory, j)
             if name == "position" and problem.min_position is not None and problem.max_position is not None:
                 for bound in (problem.min_position[j], problem.max_position[j]):
                     ax.axhline(bound, color="C3", ls="--", lw=0.9)
@@ -165,7 +168,7 @@ def plot_side_by_side(results: "Sequence[Result]", path: Optional[str] = None, *
                     t, y[:, j], lw=1.2, drawstyle="steps-post" if name == "jerk" else "default", label=f"joint {j + 1}"
                 )
                 if name == "position":
-                    _draw_via_boxes(ax, tr, j, color=f"C{j % 10}")
+                    draw_via_boxes(ax, tr, j, color=f"C{j % 10}")
             if limit:
                 for sign in (1, -1):
                     ax.axhline(sign, color="C3", ls="--", lw=0.9)
