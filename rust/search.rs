@@ -85,7 +85,8 @@ impl ConstraintHandling {
 /// of its joint j. A free position's window is the joint's via-point range widened by a
 /// quarter of it on each side (optimal motions overshoot their via-points a little), cut to
 /// the position limits when there are any; a tolerant via-point's is its box
-/// (`Problem::position_bounds`).
+/// (`Problem::position_bounds`) cut to its joint's window (a box of a huge tolerance is no
+/// window to search, and its width can overflow).
 #[derive(Debug, Clone)]
 pub struct PositionMap {
     lower: f64,
@@ -113,7 +114,11 @@ impl PositionMap {
             .collect();
         let mut windows: Vec<(f64, f64)> = (0..problem.n_free() * nj).map(|i| joint_windows[i % nj]).collect();
         let (low, high) = problem.position_bounds();
-        windows.extend(low.into_iter().zip(high).skip(problem.n_free() * nj));
+        let boxes = low.into_iter().zip(high).skip(problem.n_free() * nj);
+        windows.extend(problem.tolerant_entries().iter().zip(boxes).map(|(&e, (low, high))| {
+            let (window_low, window_high) = joint_windows[e % nj];
+            (low.max(window_low), high.min(window_high))
+        }));
         PositionMap { lower, span: upper - lower, free: vec![0.0; windows.len()], windows }
     }
 

@@ -186,3 +186,14 @@ def test_the_plot_draws_a_box_per_tolerant_via_point(tmp_path):
     # One per intermediate via-point and joint, on the position panels.
     assert len(boxes) == 2 * 6
     assert (tmp_path / "tolerant.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("method", ["auto", "hs"])
+def test_a_huge_tolerance_leaves_the_via_points_free_and_the_arithmetic_finite(method):
+    # Boxes of 1e300: Harmony Search searches each within its joint's window (the box's
+    # width would overflow), and the motion goes straight from the start to the goal.
+    problem = tolerant(PAPER, 1e300)
+    result = hstraj.solve(problem, method, **({"iterations": 5_000} if method == "hs" else {}))
+    assert result.feasible and np.all(np.isfinite(result.x))
+    assert result.total_time < hstraj.solve(PAPER).total_time
+    assert_respects_limits_densely(result)
