@@ -10,7 +10,7 @@ import numpy as np
 from ._core import CoreProblem, Evaluation, Score
 from ._errors import invalid, shown, wrong_type
 from ._trajectory import State, Trajectory
-from ._validate import as_float, as_float_array, as_int, as_joint_names, as_joint_vector
+from ._validate import as_float, as_float_array, as_int, as_joint_names, as_joint_vector, as_tolerance_rows
 
 __all__ = ["Evaluation", "Problem", "Score"]
 
@@ -117,7 +117,7 @@ class Problem:
             as_float("jerk_weight", jerk_weight),
             counts if any(counts) or np.ndim(free_knots) == 1 else None,
             end_states,
-            None if via_tolerance is None else _tolerance_rows(via_tolerance, points.shape),
+            None if via_tolerance is None else as_tolerance_rows(via_tolerance, points.shape),
         )
         # The core's validated copies, read once (read-only arrays).
         core = self._core
@@ -132,6 +132,7 @@ class Problem:
         # None for exact passage (all-zero tolerances too), else (m, N).
         self._via_tolerance = core.via_tolerance
         self._tolerant = np.array(core.tolerant_entries, dtype=np.intp)
+        self._tolerant.flags.writeable = False
 
     @classmethod
     def from_robot(cls, waypoints, joint_names, *, urdf=None, joint_limits=None, **overrides) -> "Problem":
@@ -665,39 +666,6 @@ END_STATES = ("start_velocity", "start_acceleration", "end_velocity", "end_accel
 #: The keys `to_dict` leaves out at their default (rest, exact passage): a problem without
 #: them writes what it wrote before they existed.
 OMITTED_WHEN_NONE = (*END_STATES, "via_tolerance")
-
-
-def _tolerance_rows(value, shape) -> np.ndarray:
-    """`via_tolerance` as (m, N) rows: a scalar or one value per joint for the intermediate
-    via-points (the first and last exact), or (m, N) as given. The core checks the values."""
-    m, n = shape
-    try:
-        ndim = np.ndim(value)
-    except ValueError:  # ragged rows: as_float_array names the mistake
-        ndim = 2
-    if isinstance(value, (str, bytes)) or ndim > 2:
-        raise wrong_type(
-            f"via_tolerance must be a scalar, one value per joint or an (m, N) array, got {shown(value)}",
-            "via_tolerance",
-        )
-    if ndim == 2:
-        rows = as_float_array("via_tolerance", value, 2)
-        if rows.shape != (m, n):
-            raise invalid(
-                f"via_tolerance must be a scalar, {n} values (one per joint) or shape ({m}, {n}) (one per "
-                f"via-point and joint), got shape {rows.shape}",
-                "via_tolerance",
-                value=rows.shape,
-            )
-        return rows
-    row = as_joint_vector("via_tolerance", value, n)
-    if row.shape != (n,):
-        raise invalid(
-            f"via_tolerance must have {n} values (one per joint), got {row.shape[0]}", "via_tolerance", value=row.shape
-        )
-    rows = np.zeros((m, n))
-    rows[1:-1] = row
-    return rows
 
 
 #: Every key of `to_dict`, and those `from_dict` needs.

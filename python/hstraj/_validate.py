@@ -120,3 +120,36 @@ def as_path(name: str, value) -> Path:
     if not isinstance(value, (str, os.PathLike)):
         raise wrong_type(f"{name} must be a path (str or os.PathLike), got {type(value).__name__}", name)
     return Path(value)
+
+
+def as_tolerance_rows(value, shape) -> np.ndarray:
+    """`via_tolerance` as (m, N) rows: a scalar or one value per joint for the intermediate
+    via-points (the first and last exact), or (m, N) as given. The core checks the values."""
+    m, n = shape
+    try:
+        ndim = np.ndim(value)
+    except ValueError:  # ragged rows: as_float_array names the mistake
+        ndim = 2
+    if isinstance(value, (str, bytes)) or ndim > 2:
+        raise wrong_type(
+            f"via_tolerance must be a scalar, one value per joint or an (m, N) array, got {shown(value)}",
+            "via_tolerance",
+        )
+    if ndim == 2:
+        rows = as_float_array("via_tolerance", value, 2)
+        if rows.shape != (m, n):
+            raise invalid(
+                f"via_tolerance must be a scalar, {n} values (one per joint) or shape ({m}, {n}) (one per "
+                f"via-point and joint), got shape {rows.shape}",
+                "via_tolerance",
+                value=rows.shape,
+            )
+        return rows
+    row = as_joint_vector("via_tolerance", value, n)
+    if row.shape != (n,):
+        raise invalid(
+            f"via_tolerance must have {n} values (one per joint), got {row.shape[0]}", "via_tolerance", value=row.shape
+        )
+    rows = np.zeros((m, n))
+    rows[1:-1] = row
+    return rows
