@@ -13,7 +13,8 @@ Search of e = 0, then every level with the tolerances) for comparison.
 
 Re-plan: the default's e = 4 optimum of the paper's problem, cut at t (3 s is the issue's
 target), re-planned from its state there through the remaining via-points with e = 4: its
-total time against the rest of the original motion, the start state's error, the wall time.
+total time against the rest of the original motion, the start state's error, the wall time;
+and the default given the rest of the motion as a start (`x0=Trajectory.remainder`).
 
 Random problems: random-walk via-points, random limits, random end states each joint can
 hold (a fraction of the limits that leaves the velocity room to stop). Every method's result
@@ -123,12 +124,14 @@ def replan_table(cuts, repeat: int) -> None:
     print(f"The paper's problem, e = 4, the default: {original.total_time:.9f} s in {wall:.2f} s\n")
     print(
         "| cut at (s) | via-points left | rest of the original (s) | re-planned (s) | difference "
-        "| start state error | wall (median) |"
+        "| start state error | wall (median) | with x0 = the rest (s) | difference | wall (median) |"
     )
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for cut in cuts:
         problem = hstraj.Problem.continuing(original.trajectory, cut)
         replanned, wall = timed(lambda problem=problem: hstraj.solve(problem), repeat)
+        x0 = original.trajectory.remainder(cut, problem)
+        warm, warm_wall = timed(lambda problem=problem, x0=x0: hstraj.solve(problem, x0=x0), repeat)
         state, start = original.trajectory.state(cut), replanned.trajectory.state(0.0)
         error = max(
             np.abs(state.position - start.position).max(),
@@ -138,7 +141,8 @@ def replan_table(cuts, repeat: int) -> None:
         rest = original.total_time - cut
         print(
             f"| {cut:g} | {problem.n_points - 1} | {rest:.9f} | {replanned.total_time:.9f} | "
-            f"{replanned.total_time - rest:+.1e} | {error:.1e} | {wall:.2f} s |",
+            f"{replanned.total_time - rest:+.1e} | {error:.1e} | {wall:.2f} s | {warm.total_time:.9f} | "
+            f"{warm.total_time - rest:+.1e} | {warm_wall:.2f} s |",
             flush=True,
         )
 

@@ -46,14 +46,14 @@ def test_the_search_settings_are_the_cores_list():
     [
         ("sqp", "hms", "'auto', 'hs', 'hybrid'"),
         ("ipopt", "time_limit", "'auto', 'hs', 'hybrid'"),
-        ("hs", "x0", "'sqp', 'ipopt'"),
-        ("auto", "x0", "'sqp', 'ipopt'"),
+        ("hs", "x0", "'auto', 'sqp', 'ipopt'"),
+        ("hybrid", "x0", "'auto', 'sqp', 'ipopt'"),
     ],
 )
 def test_one_check_refuses_what_a_method_does_not_take(method, keyword, takers):
     with pytest.raises(hstraj.InvalidArgumentError, match=f"{keyword} does not apply to method='{method}'") as err:
         # `seed` first where the method takes it: the check names the first one it refuses.
-        _solve.check_options(method, ["seed", keyword] if method in ("hs", "auto") else [keyword])
+        _solve.check_options(method, ["seed", keyword] if method in ("hs", "hybrid") else [keyword])
     assert takers in str(err.value) and err.value.quantity == keyword
 
 

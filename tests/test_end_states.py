@@ -244,3 +244,58 @@ def test_re_planning_the_rest_of_a_motion_from_mid_motion_is_no_longer():
     state, start = original.trajectory.state(cut), replanned.trajectory.state(0.0)
     for got, want in [(start.position, state.position), (start.velocity, state.velocity)]:
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("problem", "cut"),
+    [
+        (PAPER.with_free_knots([2, 1, 0]), 1.0),  # in the first via-interval, between knots
+        (PAPER.with_free_knots(1), 4.0),  # in the middle
+        (PAPER, 7.0),  # in the last, only the goal left
+        (CASES["paper, free knots"].with_via_tolerance(3.0), 2.0),  # in motion, tolerant
+    ],
+)
+def test_the_remainder_of_a_motion_is_the_same_motion_as_a_start_of_the_continuing_problem(problem, cut):
+    tr = hstraj.solve(problem, "sqp").trajectory
+    for extra in (0, 1):  # as many free knots as the motion has left, and one more
+        rest = hstraj.Problem.continuing(tr, cut)
+        if extra:
+            rest = rest.with_free_knots([e + 1 for e in rest.free_knots])
+        x0 = tr.remainder(cut, rest)
+        n = rest.n_intervals
+        free, via = rest.split_positions(x0[n:])
+        mine = rest.trajectory(x0[:n], free, via)
+        assert mine.duration == pytest.approx(tr.duration - cut, rel=1e-12)
+        t = np.linspace(0.0, mine.duration, 1001)
+        np.testing.assert_allclose(mine.sample(t).position, tr.sample(t + cut).position, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(mine.sample(t).velocity, tr.sample(t + cut).velocity, rtol=0, atol=1e-7)
+
+
+def test_the_remainder_needs_the_problem_that_continues_the_motion():
+    tr = hstraj.solve(PAPER.with_free_knots(1), "sqp").trajectory
+    rest = hstraj.Problem.continuing(tr, 3.0)
+    moved = rest.waypoints.copy()
+    moved[-1] += 1.0
+    with pytest.raises(hstraj.InvalidArgumentError, match="does not continue this motion"):
+        tr.remainder(3.0, hstraj.Problem(**{**rest._arguments(), "waypoints": moved}))
+    with pytest.raises(hstraj.InvalidArgumentError, match="does not continue this motion"):
+        tr.remainder(2.0, rest)
+    with pytest.raises(hstraj.InvalidArgumentError, match="give it more free knots"):
+        tr.remainder(3.0, rest.with_free_knots(0))
+    with pytest.raises(TypeError):
+        tr.remainder(3.0, "rest")
+
+
+def test_the_default_from_the_remainder_is_never_longer_than_carrying_on():
+    """Cut at 1 s, the default alone re-plans the paper's e = 1 motion slower than its rest
+    (it finds another local optimum); given the rest as x0, never."""
+    original = hstraj.solve(PAPER.with_free_knots(1))
+    rest = hstraj.Problem.continuing(original.trajectory, 1.0)
+    x0 = original.trajectory.remainder(1.0, rest)
+    replanned = hstraj.solve(rest, x0=x0)
+    assert replanned.success and replanned.feasible
+    assert replanned.total_time <= original.total_time - 1.0 + 1e-9
+    assert replanned.settings["x0"] in ("from x0", "the default's own point")
+    assert_meets_the_states(replanned)
+    with pytest.raises(hstraj.InvalidArgumentError, match="x0 must have length"):
+        hstraj.solve(rest, x0=x0[:-1])

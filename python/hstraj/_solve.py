@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 from types import MappingProxyType
-from typing import Any, Callable, Dict, FrozenSet, Iterable, Mapping, Optional, Sequence, Type, Union
+from typing import Any, Callable, ClassVar, Dict, FrozenSet, Iterable, Mapping, Optional, Sequence, Type, Union
 
 from ._blas import one_blas_thread
 from ._continuation import continuation
@@ -21,6 +21,7 @@ from ._result import Result
 from ._run import LocalOptions, Run
 from ._strategies import (
     SLSQP_UP_TO,
+    also_from,
     auto_small,
     exact_then_within_tolerances,
     local,
@@ -46,13 +47,36 @@ AUTO_HS_UP_TO = SLSQP_UP_TO
 #: take them as keys.
 SEARCH_KEYWORDS = SearchOptions.KEYWORDS
 
+
+@dataclasses.dataclass(frozen=True)
+class DefaultOptions(SearchOptions):
+    """The default's options: a Harmony Search's (its strategies may run one; `given` says
+    whether any was given), and `x0`, a start it solves from too (`_strategies.also_from`)."""
+
+    x0: Any = None
+
+    KEYWORDS: ClassVar[FrozenSet[str]] = SearchOptions.KEYWORDS | {"x0"}
+
+    @classmethod
+    def from_keywords(cls, given: Mapping[str, Any]) -> "DefaultOptions":
+        search = SearchOptions.from_keywords({name: value for name, value in given.items() if name != "x0"})
+        return cls(search.settings, search.time_limit, search.progress, search.given, given.get("x0"))
+
+
 Options = Union[SearchOptions, LocalOptions]
 
 
-def _auto(problem: Problem, options: SearchOptions) -> Run:
+def _auto(problem: Problem, options: DefaultOptions) -> Run:
+    if options.x0 is None:
+        return _auto_alone(problem, options)
+    start = problem.decision_vector(options.x0)
+    return also_from(problem, _auto_alone(problem, options), start)
+
+
+def _auto_alone(problem: Problem, options: SearchOptions) -> Run:
     chosen = choose(problem, options.given)
     if chosen == "tolerances":
-        return exact_then_within_tolerances(problem, lambda exact: _auto(exact, options))
+        return exact_then_within_tolerances(problem, lambda exact: _auto_alone(exact, options))
     if chosen == "long path":
         return solve_long_path(problem, problem.naive_start())
     if chosen == "portfolio":
@@ -88,7 +112,7 @@ class Method:
     what it runs, and whether its solves run without holding the GIL (Harmony Search alone:
     `solve_many` runs those on threads, the rest on processes)."""
 
-    options: Union[Type[SearchOptions], Type[LocalOptions]]
+    options: Union[Type[SearchOptions], Type[DefaultOptions], Type[LocalOptions]]
     run: Callable[[Problem, Any], Run]
     gil_free: bool = False
 
@@ -101,7 +125,7 @@ class Method:
 #: check against.
 METHODS: Mapping[str, Method] = MappingProxyType(
     {
-        "auto": Method(SearchOptions, _auto),
+        "auto": Method(DefaultOptions, _auto),
         "hs": Method(SearchOptions, _hs, gil_free=True),
         "sqp": Method(LocalOptions, lambda problem, options: local(problem, "sqp", options.x0)),
         "ipopt": Method(LocalOptions, lambda problem, options: local(problem, "ipopt", options.x0)),
@@ -188,13 +212,15 @@ def solve(
     time_limit : seconds; Harmony Search stops there with its best point so far
         (``status="time_limit"``). The SLSQP polish of "hybrid" runs after it.
     progress : show a tqdm progress bar of the search.
-    x0 : the start of "sqp" and "ipopt": the intervals, or (with free knots) the intervals
-        then the free positions (default: equal intervals scaled to feasibility, or the
-        continuation with free knots).
+    x0 : the start of "sqp" and "ipopt": the intervals, or the intervals then the positions
+        (free knots', tolerant via-points'; default: equal intervals scaled to feasibility,
+        or the continuation with free knots). For "auto", a start it also solves from (its
+        result is never worse than it): the rest of a motion being re-planned
+        (`Trajectory.remainder`), say.
 
     Options that do not apply to the method raise `InvalidArgumentError`: every Harmony
     Search setting, `config`, `time_limit` and `progress` for "sqp" and "ipopt"; `x0` for
-    the others.
+    "hs" and "hybrid".
 
     Ctrl-C stops a search within milliseconds (an IPOPT or native solve at its next
     iteration) and raises `KeyboardInterrupt`, whose ``result`` attribute holds the best

@@ -272,6 +272,51 @@ def auto_small(problem: Problem) -> Run:
     )
 
 
+def local_solves(problem: Problem, starts) -> "list[Run]":
+    """The default's local solves of `problem` from each of `starts`: with free knots a
+    continuation level's (`_continuation.solve_level`: the native method, IPOPT where it does
+    not converge), else SLSQP up to `SLSQP_UP_TO` via-points and the long-path solve beyond."""
+    if problem.n_free:
+        return solve_level(problem, list(starts), "native")
+    if problem.n_points <= SLSQP_UP_TO:
+        return [solve_sqp(problem, z) for z in starts]
+    return [solve_long_path(problem, z) for z in starts]
+
+
+def also_from(problem: Problem, result: Run, start) -> Run:
+    """The default's `result`, or where it ranks first the local solve from `start` (a
+    caller's `x0`: the rest of a motion being re-planned, `Trajectory.remainder`) or `start`
+    itself: one more start of the default's portfolio, so that its result is never worse
+    than that start."""
+    if result.interrupted:
+        return result
+    began = time.perf_counter()
+    solved = local_solves(problem, [start])
+    # The start itself, last (a solve's end point as good wins), with the verdict of the best
+    # solve from it: a start no converged solve improves on is as good as that optimum.
+    from_start = best_of(solved)
+    given = Run(
+        problem,
+        start,
+        method="auto",
+        status=from_start.status,
+        message=f"the start x0 ({from_start.message}, and no lower than x0)",
+    )
+    nit, nfev = result.nit + sum(r.nit for r in solved), result.nfev + sum(r.nfev for r in solved)
+    wall_time = result.wall_time + time.perf_counter() - began
+    if any(r.interrupted for r in solved):
+        return stop_here((result, *solved, given), method=result.method, nit=nit, nfev=nfev, wall_time=wall_time)
+    best = best_of((result, *solved, given))
+    return dataclasses.replace(
+        best,
+        method=result.method,
+        nit=nit,
+        nfev=nfev,
+        wall_time=wall_time,
+        settings={**result.settings, "x0": "the default's own point" if best is result else "from x0"},
+    )
+
+
 def exact_then_within_tolerances(problem: Problem, solve_exact: Callable[[Problem], Run]) -> Run:
     """The default with via tolerances: the problem with exact passage solved by
     `solve_exact` (the default of that problem), then local solves of `problem` from its
@@ -299,12 +344,7 @@ def exact_then_within_tolerances(problem: Problem, solve_exact: Callable[[Proble
     )
     if exact.interrupted:
         return kept
-    if problem.n_free:
-        relaxed = solve_level(problem, [start], "native")
-    elif problem.n_points <= SLSQP_UP_TO:
-        relaxed = [solve_sqp(problem, start)]
-    else:
-        relaxed = [solve_long_path(problem, start)]
+    relaxed = local_solves(problem, [start])
     wall_time = time.perf_counter() - began
     nit, nfev = exact.nit + sum(r.nit for r in relaxed), exact.nfev + sum(r.nfev for r in relaxed)
     if any(r.interrupted for r in relaxed):

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._core import Samples
+from ._errors import invalid, wrong_type
 from ._validate import as_flag, as_float, as_float_array, as_joint_names
 
 if TYPE_CHECKING:
@@ -125,6 +126,66 @@ class Trajectory:
             row.setflags(write=False)
             rows.append(row)
         return State(float(samples.time[0]), *rows)
+
+    def remainder(self, t: float, problem: "Problem") -> np.ndarray:
+        """The decision vector of `problem` that is the rest of this motion from time `t`:
+        a start for solving `problem` (``solve(problem, x0=...)``) as long as the motion
+        that was to run, so that re-planning never ends slower than carrying on.
+
+        `problem` must continue this motion at `t` (`Problem.continuing(self, t)`): start in
+        its state there, pass the via-points it has not passed (a via-point at `t` exactly
+        counts as passed) and end in its end state, with at least as many knots in each
+        via-interval as this motion has left there. Its knots are this motion's after `t`,
+        with more in the middle of the longest sub-interval where it has more; a knot added
+        into a cubic at the cubic's own position leaves the spline unchanged (as
+        `Problem.insert_knots`), so the vector describes the same motion."""
+        state = self.state(t)
+        source = self._problem
+        if not isinstance(problem, type(source)):
+            raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
+        via_times = self._knot_times[source.knot_kinds == "via"]
+        remaining = np.flatnonzero(via_times > state.time)
+        rest = np.vstack([state.position, source.waypoints[remaining]])
+        ends = [
+            (problem.start_velocity, state.velocity),
+            (problem.start_acceleration, state.acceleration),
+            (problem.end_velocity, source.end_velocity),
+            (problem.end_acceleration, source.end_acceleration),
+        ]
+        if (
+            remaining.size == 0
+            or problem.waypoints.shape != rest.shape
+            or not np.array_equal(problem.waypoints, rest)
+            or not all(np.array_equal(mine, theirs) for mine, theirs in ends)
+        ):
+            raise invalid(
+                f"problem does not continue this motion at t = {state.time}: it must start in the motion's state "
+                "there, pass the via-points left and end in its end state (Problem.continuing(trajectory, t))",
+                "problem",
+            )
+        kinds = problem.knot_kinds
+        new_vias = np.flatnonzero(kinds == "via")
+        bounds = np.concatenate([[state.time], via_times[remaining]])
+        times = [state.time]
+        for s in range(len(bounds) - 1):
+            inside = [tk for tk in self._knot_times if bounds[s] < tk < bounds[s + 1]]
+            wanted = int(new_vias[s + 1] - new_vias[s] - 1)
+            if len(inside) > wanted:
+                raise invalid(
+                    f"problem has {wanted} knots between its via-points {s} and {s + 1}, fewer than the {len(inside)} "
+                    "this motion has there: give it more free knots",
+                    "problem",
+                )
+            segment = [bounds[s], *inside, bounds[s + 1]]
+            while len(segment) - 2 < wanted:
+                k = int(np.argmax(np.diff(segment)))
+                segment.insert(k + 1, 0.5 * (segment[k] + segment[k + 1]))
+            times.extend(segment[1:])
+        knot_times = np.array(times)
+        free_times = knot_times[kinds == "free"]
+        free_positions = self.sample(free_times).position if free_times.size else None
+        via_positions = np.vstack([state.position, self.via_positions[remaining]])
+        return problem.variables(np.diff(knot_times), free_positions, via_positions)
 
     def sample_uniform(self, dt: float) -> Samples:
         """Samples every `dt` seconds from 0, with the end time always included. A `dt` so
