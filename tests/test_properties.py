@@ -17,7 +17,9 @@ finite = dict(allow_nan=False, allow_infinity=False)
 def problems(draw):
     joints = draw(st.integers(1, 8))
     points = draw(st.integers(2, 20))
-    waypoints = draw(arrays(float, (points, joints), elements=st.floats(-180, 180, **finite)))
+    # On a grid of 1e-9: a joint whose via-points differ by less than 1e-292 is refused
+    # (`NumericalRangeError`: f64 has too few digits there), and draws found such joints.
+    waypoints = np.round(draw(arrays(float, (points, joints), elements=st.floats(-180, 180, **finite))), 9)
     if np.all(waypoints == waypoints[0]):
         waypoints[-1, 0] += 1.0  # some joint must move
     limits = [draw(arrays(float, joints, elements=st.floats(1.0, 500.0, **finite))) for _ in range(3)]

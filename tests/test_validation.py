@@ -187,7 +187,7 @@ CASES = [
         ValueError,
         ["penalty_weight", "(0, inf)", "0"],
     ),
-    ("x0 for hs", lambda: hstraj.solve(P, x0=GOOD_H), ValueError, ["x0", "sqp"]),
+    ("x0 for hs", lambda: hstraj.solve(P, method="hs", x0=GOOD_H), ValueError, ["x0", "sqp"]),
     ("x0 of wrong length", lambda: hstraj.solve(P, method="sqp", x0=[1.0, 1.0]), ValueError, ["x0", "4", "2"]),
     ("negative x0", lambda: hstraj.solve(P, method="sqp", x0=[1.0, -1.0, 1.0, 1.0]), ValueError, ["x0[1]", "-1"]),
     ("not a problem", lambda: hstraj.solve({"waypoints": W}), TypeError, ["hstraj.Problem", "dict"]),
@@ -205,7 +205,7 @@ CASES = [
         ["x0[1]", "-1"],
     ),
     ("hms for ipopt", lambda: hstraj.solve(P, method="ipopt", hms=3), ValueError, ["hms", "does not apply", "ipopt"]),
-    ("x0 for auto", lambda: hstraj.solve(P, x0=GOOD_H), ValueError, ["x0", "auto"]),
+    ("x0 for hybrid", lambda: hstraj.solve(P, method="hybrid", x0=GOOD_H), ValueError, ["x0", "hybrid"]),
     # options that do not apply to the method
     ("hms for sqp", lambda: hstraj.solve(P, method="sqp", hms=0), ValueError, ["hms", "does not apply", "sqp"]),
     ("time limit for sqp", lambda: hstraj.solve(P, method="sqp", time_limit=1.0), ValueError, ["time_limit", "sqp"]),
@@ -319,6 +319,17 @@ ATTRIBUTE_CASES = [
     (
         "overflow",
         lambda: problem(waypoints=with_value(W, (1, 0), 1e300)),
+        hstraj.NumericalRangeError,
+        None,
+        None,
+        None,
+        None,
+    ),
+    (
+        # A joint moving in numbers below f64's normal range (its spline would round its
+        # positions to 5e-324): a motion it times broke its jerk limit by 12%.
+        "subnormal span",
+        lambda: problem(waypoints=[[0.0, 0.0], [5e-324, 10.0], [0.0, 20.0]]),
         hstraj.NumericalRangeError,
         None,
         None,
