@@ -11,7 +11,7 @@ fn underflowing_peaks_do_not_make_a_zero_duration() {
     let subnormal = Problem::new(&[2.14627e-319, 2.4772906e-317], 1, &[5.432309223606e-312], &[3.29e-57], &[3.22e-57]);
     assert!(matches!(subnormal, Err(hstraj::HstrajError::Overflow(_))));
     let problem = Problem::new(&[0.0, 1e-291], 1, &[5.432309223606e-312], &[3.29e-57], &[3.22e-57]).unwrap();
-    let h = [1.2682207114004776e159, 3.5524472805663705e159, 1.1380139572794514e-85];
+    let h = [1.2682207114004776e159, 3.552_447_280_566_37e159, 1.1380139572794514e-85];
     let mut evaluator = Evaluator::new(&problem);
     assert_eq!(evaluator.score(&problem, &h, &[]), Score::WORST);
     assert!(!evaluator.rank(&problem, &h, &[]).key.is_finite());
