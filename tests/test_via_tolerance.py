@@ -197,3 +197,15 @@ def test_a_huge_tolerance_leaves_the_via_points_free_and_the_arithmetic_finite(m
     assert result.feasible and np.all(np.isfinite(result.x))
     assert result.total_time < hstraj.solve(PAPER).total_time
     assert_respects_limits_densely(result)
+
+
+def test_the_exports_carry_the_motion_through_its_via_positions(tmp_path):
+    result = hstraj.solve(CASES["paper, 2 degrees"], "sqp")
+    tr, p = result.trajectory, result.problem
+    points = tr.to_joint_trajectory()["points"]  # sampled at the knots
+    at_vias = np.array([points[k]["positions"] for k in np.flatnonzero(p.knot_kinds == "via")])
+    np.testing.assert_allclose(at_vias, result.via_positions, rtol=0, atol=1e-9)
+    rows = tr.to_csv(tmp_path / "tolerant.csv", dt=0.01)
+    table = np.loadtxt(tmp_path / "tolerant.csv", delimiter=",", skiprows=1)
+    assert table.shape[0] == rows
+    np.testing.assert_allclose(table[:, 1], tr.sample(table[:, 0]).position[:, 0], atol=1e-9)
