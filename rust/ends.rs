@@ -111,29 +111,32 @@ impl EndStates {
     }
 
     /// Checks the states against position limits `[lower, upper]` per joint, with the start
-    /// at `first` and the end at `last` (the first and last via-points): no motion stays
-    /// within a limit that even the hardest braking from the start state passes
-    /// (`braking_extreme`), unless the motion could end before it stops, moving on in that
-    /// direction (an end velocity that way); the same for the end state, run backwards.
+    /// anywhere in `first` and the end anywhere in `last` (`[low, high]` per joint: the
+    /// first and last via-points, or their tolerance boxes): no motion stays within a limit
+    /// that even the hardest braking from the start state passes from the start position
+    /// furthest from that limit (`braking_extreme`), unless the motion could end before it
+    /// stops, moving on in that direction (an end velocity that way); the same for the end
+    /// state, run backwards.
     pub fn check_positions(
         &self,
         lower: &[f64],
         upper: &[f64],
-        first: &[f64],
-        last: &[f64],
+        first: &[[f64; 2]],
+        last: &[[f64; 2]],
         limits: [&[f64]; 2],
     ) -> Result<()> {
         let [max_acceleration, max_jerk] = limits;
         for j in 0..lower.len() {
             let (ac, jc) = (max_acceleration[j], max_jerk[j]);
-            // (side, position, velocity, acceleration, the other end's velocity), the end
+            // (side, positions, velocity, acceleration, the other end's velocity), the end
             // run backwards in time (velocity turned, acceleration kept).
             let ends = [
                 ("start", first[j], self.start_velocity[j], self.start_acceleration[j], self.end_velocity[j]),
                 ("end", last[j], -self.end_velocity[j], self.end_acceleration[j], -self.start_velocity[j]),
             ];
-            for (side, q, v, a, onwards) in ends {
+            for (side, [low, high], v, a, onwards) in ends {
                 for sign in [1.0, -1.0] {
+                    let q = if sign > 0.0 { low } else { high };
                     let reach = q + sign * braking_extreme(sign * v, sign * a, ac, jc);
                     let (limit, name) =
                         if sign > 0.0 { (upper[j], "max_position") } else { (lower[j], "min_position") };

@@ -366,17 +366,18 @@ impl Problem {
         Ok(self)
     }
 
-    /// With both end states and position limits, `EndStates::check_positions`. Not with a
-    /// tolerance at an end: the end's position is then a variable, which the check does not
-    /// search (it refuses only what no motion can do).
+    /// With both end states and position limits, `EndStates::check_positions`, the ends'
+    /// positions anywhere in their tolerance boxes (cut to the limits).
     fn check_end_positions(&self) -> Result<()> {
         let (Some(ends), Some(limits)) = (&self.end_states, &self.position_limits) else { return Ok(()) };
-        let m = self.n_points;
-        if self.tolerant.iter().any(|&e| e / self.n_joints == 0 || e / self.n_joints == m - 1) {
-            return Ok(());
-        }
-        let first: Vec<f64> = (0..self.n_joints).map(|j| self.waypoints[j * m]).collect();
-        let last: Vec<f64> = (0..self.n_joints).map(|j| self.waypoints[j * m + m - 1]).collect();
+        let (m, nj) = (self.n_points, self.n_joints);
+        let range = |point: usize, j: usize| {
+            let q = self.waypoints[j * m + point];
+            let t = self.via_tolerance.as_ref().map_or(0.0, |t| t[point * nj + j]);
+            [(q - t).max(limits.lower[j]), (q + t).min(limits.upper[j])]
+        };
+        let first: Vec<[f64; 2]> = (0..nj).map(|j| range(0, j)).collect();
+        let last: Vec<[f64; 2]> = (0..nj).map(|j| range(m - 1, j)).collect();
         ends.check_positions(&limits.lower, &limits.upper, &first, &last, [&self.max_acceleration, &self.max_jerk])
     }
 

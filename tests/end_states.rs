@@ -292,6 +292,17 @@ fn a_start_state_that_cannot_stop_within_a_position_limit_is_infeasible() {
     assert_eq!(error.kind(), ErrorKind::Infeasible);
     assert!(error.to_string().contains("min_position[joint 0]"), "{error}");
     // The same in the other order: limits given after the states.
-    let error = problem.with_end_states(states(-15.0)).unwrap().with_position_limits(&lower, &upper).unwrap_err();
+    let error =
+        problem.clone().with_end_states(states(-15.0)).unwrap().with_position_limits(&lower, &upper).unwrap_err();
     assert_eq!(error.kind(), ErrorKind::Infeasible);
+    // A tolerance at the start lets the motion start higher in its box: braking from 15 deg/s
+    // (7.1 deg) fits from 3 deg up (5 + 3 > 7.1), not from 1 deg up (5 + 1 < 7.1).
+    let tolerant = |t: f64| {
+        let mut rows = vec![0.0; problem.n_points() * nj];
+        rows[0] = t;
+        problem.clone().with_position_limits(&lower, &upper).unwrap().with_via_tolerance(&rows).unwrap()
+    };
+    assert!(reach(15.0) < first[0] - lower[0] + 3.0 && reach(15.0) > first[0] - lower[0] + 1.0);
+    tolerant(3.0).with_end_states(states(-15.0)).unwrap();
+    assert_eq!(tolerant(1.0).with_end_states(states(-15.0)).unwrap_err().kind(), ErrorKind::Infeasible);
 }
