@@ -209,3 +209,19 @@ def test_the_exports_carry_the_motion_through_its_via_positions(tmp_path):
     table = np.loadtxt(tmp_path / "tolerant.csv", delimiter=",", skiprows=1)
     assert table.shape[0] == rows
     np.testing.assert_allclose(table[:, 1], tr.sample(table[:, 0]).position[:, 0], atol=1e-9)
+
+
+def test_the_default_converges_on_a_tolerant_free_knot_problem_in_motion():
+    # Within the boxes the native method stopped at its iteration cap from the exact
+    # motion (9.830305 s) and IPOPT converged higher (9.838998): the default runs the native
+    # method again from the best end point, which converges there.
+    from test_end_states import moving
+
+    rng = np.random.default_rng(5)
+    rng.integers(1, 5), rng.integers(2, 6)  # the random case's draws of its shape, (3, 5)
+    tolerance = rng.uniform(0, 10, (5, 3)) * (rng.uniform(size=(5, 3)) < 0.7)
+    problem = moving(tolerant(random_problem(105, 3, 5), tolerance).with_free_knots(1), 5, 0.3)
+    result = hstraj.solve(problem)
+    assert result.success, result.message
+    assert result.total_time < 9.8304
+    assert_passes_within_the_boxes(result)
