@@ -50,7 +50,10 @@ class Result(Run):
         The problem solved.
     x : ndarray (n_variables,)
         The solution: the interval times between consecutive knots (s), then (with free
-        knots) the free positions, row by row. `intervals` and `free_positions` are views.
+        knots) the free positions, row by row, then (with via tolerances) the tolerant
+        via-points' positions (`Problem.tolerant_entries`). `intervals` is a view;
+        `free_positions` (n_free, N) and `via_positions` (m, N: where the motion passes
+        each via-point) are read from `x`.
     method : str
         The method of `solve` that made it (``"auto"``, ``"hs"``, ``"sqp"``, ``"ipopt"``,
         ``"hybrid"``); a run in `runs` is named by its back end.
