@@ -299,3 +299,19 @@ def test_the_default_from_the_remainder_is_never_longer_than_carrying_on():
     assert_meets_the_states(replanned)
     with pytest.raises(hstraj.InvalidArgumentError, match="x0 must have length"):
         hstraj.solve(rest, x0=x0[:-1])
+
+
+def test_the_state_at_an_end_is_the_problems_own_and_a_motion_from_it_is_at_rest():
+    tr = hstraj.solve(PAPER, "sqp").trajectory
+    start, end = tr.state(0.0), tr.state(tr.duration)
+    assert start.position.tobytes() == PAPER.waypoints[0].tobytes()
+    assert end.position.tobytes() == PAPER.waypoints[-1].tobytes()
+    for state in (start, end):
+        assert not state.velocity.any() and not state.acceleration.any()
+        assert not state.position.flags.writeable
+    again = hstraj.Problem.from_state(
+        start, PAPER.waypoints[1:], PAPER.max_velocity, PAPER.max_acceleration, PAPER.max_jerk
+    )
+    assert again == PAPER and again.at_rest
+    moving_end = hstraj.solve(CASES["paper"], "sqp").trajectory.state(0.0)
+    assert moving_end.velocity.tobytes() == CASES["paper"].start_velocity.tobytes()

@@ -118,14 +118,22 @@ class Trajectory:
         return self._core.sample(as_float_array("t", np.atleast_1d(t), 1))
 
     def state(self, t: float) -> State:
-        """The exact state of every joint at time `t` (in ``[0, duration]``, as `sample`)."""
+        """The exact state of every joint at time `t` (in ``[0, duration]``, as `sample`).
+        At 0 and at `duration` it is the problem's own end state, bit for bit (the first or
+        last via position, the start or end velocity and acceleration), where sampling the
+        cubics there rounds (1e-14 in position and velocity on the paper's motion, which made
+        a motion from ``state(0)`` of a motion at rest start in motion)."""
         samples = self.sample(as_float("t", t))
-        rows = []
-        for array in (samples.position, samples.velocity, samples.acceleration, samples.jerk):
-            row = array[0].copy()
+        rows = [array[0].copy() for array in (samples.position, samples.velocity, samples.acceleration, samples.jerk)]
+        time = float(samples.time[0])
+        p = self._problem
+        if time == 0.0:
+            rows[:3] = [self._via_positions[0].copy(), p.start_velocity.copy(), p.start_acceleration.copy()]
+        elif time == self.duration:
+            rows[:3] = [self._via_positions[-1].copy(), p.end_velocity.copy(), p.end_acceleration.copy()]
+        for row in rows:
             row.setflags(write=False)
-            rows.append(row)
-        return State(float(samples.time[0]), *rows)
+        return State(time, *rows)
 
     def remainder(self, t: float, problem: "Problem") -> np.ndarray:
         """The decision vector of `problem` that is the rest of this motion from time `t`:
