@@ -143,17 +143,15 @@ impl Problem {
                 waypoints[j * n_points + k] = v;
             }
         }
-        let moves = (0..n_joints).any(|j| {
-            let w = &waypoints[j * n_points..(j + 1) * n_points];
-            w.iter().any(|&v| v != w[0])
-        });
         // A joint whose via-points differ by less than this moves in numbers below f64's normal
         // range, which carry fewer digits (down to one at 5e-324): its spline's positions are
         // rounded to multiples of 5e-324, and a motion it times broke its jerk limit by 12%.
         let smallest_span = f64::MIN_POSITIVE / f64::EPSILON;
+        let mut moves = false;
         for j in 0..n_joints {
             let w = &waypoints[j * n_points..(j + 1) * n_points];
             let (low, high) = w.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &q| (l.min(q), h.max(q)));
+            moves |= high > low;
             if high > low && high - low < smallest_span {
                 return Err(HstrajError::Overflow(format!(
                     "the via-points of joint {j} span only {:e}, too little for f64's precision (at least {smallest_span:e})",

@@ -219,8 +219,7 @@ class Problem:
             raise wrong_type(f"trajectory must be an hstraj.Trajectory, got {type(trajectory).__name__}", "trajectory")
         state = trajectory.state(t)
         source = trajectory.problem
-        via_times = trajectory.knot_times[np.flatnonzero(source.knot_kinds == "via")]
-        remaining = np.flatnonzero(via_times > state.time)
+        _, remaining = trajectory.vias_after(state.time)
         if remaining.size == 0:
             raise invalid(
                 f"t = {state.time} is the end of the motion ({trajectory.duration} s): no via-point remains",

@@ -135,6 +135,13 @@ class Trajectory:
             row.setflags(write=False)
         return State(time, *rows)
 
+    def vias_after(self, t: float) -> "tuple[np.ndarray, np.ndarray]":
+        """The times of the via-points, and the indices of those not yet passed at time `t`
+        (a via-point at `t` exactly counts as passed): what a continuation from `t` keeps
+        (`Problem.continuing`, `remainder`)."""
+        via_times = self._knot_times[self._problem.knot_kinds == "via"]
+        return via_times, np.flatnonzero(via_times > t)
+
     def remainder(self, t: float, problem: "Problem") -> np.ndarray:
         """The decision vector of `problem` that is the rest of this motion from time `t`:
         a start for solving `problem` (``solve(problem, x0=...)``) as long as the motion
@@ -151,8 +158,7 @@ class Trajectory:
         source = self._problem
         if not isinstance(problem, type(source)):
             raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
-        via_times = self._knot_times[source.knot_kinds == "via"]
-        remaining = np.flatnonzero(via_times > state.time)
+        via_times, remaining = self.vias_after(state.time)
         rest = np.vstack([state.position, source.waypoints[remaining]])
         ends = [
             (problem.start_velocity, state.velocity),

@@ -37,14 +37,16 @@ def draw_via_boxes(
     from matplotlib.patches import Rectangle
 
     problem = trajectory.problem
-    tolerance = problem.via_tolerance[:, joint]
     times = trajectory.knot_times[trajectory.knot_kinds == "via"]
     width = width * trajectory.duration
-    for k in np.flatnonzero(tolerance > 0):
+    # The boxes cut to the position limits: the bounds of the tolerant entries' positions.
+    n_free = problem.n_free * problem.n_joints
+    lower, upper = (bound[n_free:] for bound in problem.position_bounds)
+    for entry, low, high in zip(problem.tolerant_entries, lower, upper):
+        k, j = divmod(int(entry), problem.n_joints)
+        if j != joint:
+            continue
         centre = problem.waypoints[k, joint]
-        low, high = centre - tolerance[k], centre + tolerance[k]
-        if problem.min_position is not None and problem.max_position is not None:
-            low, high = max(low, problem.min_position[joint]), min(high, problem.max_position[joint])
         box = Rectangle(
             (times[k] - width / 2, low / scale),
             width,
