@@ -10,6 +10,7 @@ import pytest
 
 import hstraj
 from helpers import assert_respects_limits_densely
+from hstraj import _continuation
 from hstraj._continuation import INSERTIONS, insert_knots
 
 #: Reference optima of the paper's problem with e free knots per via-interval (problem.md).
@@ -92,6 +93,32 @@ def test_every_method_works_with_free_knots():
     # A start of the intervals alone puts the free knots at their default positions.
     r = hstraj.solve(p, method="ipopt", x0=np.ones(p.n_intervals))
     assert r.feasible
+
+
+@pytest.mark.parametrize("e", [1, 2, 3])
+def test_random_starts_join_the_last_level_up_to_two_free_knots(e, monkeypatch):
+    """The portfolio's size by level (`_continuation.RANDOM_UP_TO`): every level solves the
+    naive start and the three insertions; the last adds `RANDOM_STARTS` for every local
+    solver and `NATIVE_RANDOM_STARTS` for the native method alone, with up to two free knots
+    per interval only (beyond, measured, they never won and were most of the work)."""
+    seen = []
+    solve_level = _continuation.solve_level
+
+    def spy(level, starts, local, extra=()):
+        seen.append((level.free_knots, len(starts), len(extra)))
+        return solve_level(level, starts, local, extra)
+
+    monkeypatch.setattr(_continuation, "solve_level", spy)
+    p = hstraj.Problem([[0.0, 0.0], [30.0, -20.0], [10.0, 25.0]], [80, 60], [60, 90], [100, 70], free_knots=e)
+    r = hstraj.solve(p)
+    assert r.success and r.problem.free_knots == (e, e)
+    plain = 1 + len(INSERTIONS)
+    last = (
+        (plain + _continuation.RANDOM_STARTS, _continuation.NATIVE_RANDOM_STARTS)
+        if e <= _continuation.RANDOM_UP_TO
+        else (plain, 0)
+    )
+    assert seen == [((k, k), plain, 0) for k in range(1, e)] + [((e, e), *last)]
 
 
 def test_position_limits_hold_with_free_knots():

@@ -21,7 +21,7 @@ from typing import Any, List, Mapping, Sequence
 import numpy as np
 
 from . import _ipopt
-from ._native import native_runs
+from ._native import native_runs, solve_native
 from ._problem import Problem
 from ._run import Run, Status, best_of
 from ._sqp import solve_sqp
@@ -124,13 +124,14 @@ def interrupted_as(
 #: The local solvers of a level: "native" (the default: the core's interior-point method from
 #: every start at once, in parallel on every core, each start in both of its variable sets,
 #: `_native.NATIVE_VARIABLES`; then IPOPT, where casadi can be imported, from the starts it
-#: converged from in neither; and at the last level `NATIVE_RANDOM_STARTS` more, native
-#: only) or "ipopt" (IPOPT from every start: `method="ipopt"`). Measured side by side
-#: (BENCHMARKS.md, "Native solver"): on the 22 benchmark problems without position limits
-#: the native path reached the IPOPT path's optimum on all and beat it by 0.35% on one, in
-#: 36.1 s in all against 41.5 s (faster on 16); with position limits, which it holds
-#: exactly between knots, it found motions up to 49% shorter (the paper's problem, limits 2
-#: degrees outside the via-points, e = 1: 8.141 s against 15.540 s).
+#: converged from in neither; and at the last level, with up to `RANDOM_UP_TO` free knots
+#: per interval, `NATIVE_RANDOM_STARTS` more, native only; then `polished`) or "ipopt"
+#: (IPOPT from every start: `method="ipopt"`). Measured side by side (BENCHMARKS.md,
+#: "Native solver"): on the 22 benchmark problems without position limits the native path
+#: reached the IPOPT path's optimum on all and beat it by 0.35% on one, in 36.1 s in all
+#: against 41.5 s (faster on 16); with position limits, which it holds exactly between
+#: knots, it found motions up to 49% shorter (the paper's problem, limits 2 degrees outside
+#: the via-points, e = 1: 8.141 s against 15.540 s).
 LOCAL_SOLVERS = ("native", "ipopt")
 
 
@@ -155,6 +156,19 @@ def solve_level(level: Problem, starts: List[np.ndarray], local: str, extra: Seq
     return results + [r for r, converged in theirs if converged]
 
 
+def polished(level: Problem, runs: List[Run]) -> List[Run]:
+    """`runs`, and where the best of them did not end normally (a native solve that stalled
+    or reached its cap ranks first) the native method again from that end point, in both
+    variable sets: a fresh barrier from there converges where the first path stopped (the
+    paper's problem with 3 free knots: stalled at 7.670445224, converged from there at
+    7.670445130; a random 3 x 5 tolerant problem in motion: at its cap at 9.830305, converged
+    from there at 9.830305, where IPOPT from the start converged at 9.838998)."""
+    best = best_of(runs)
+    if best.success or best.interrupted:
+        return runs
+    return [*runs, solve_native(level, best.x)]
+
+
 def _ipopt_from_each(solver: "_ipopt.IpoptSolver", starts: Sequence[np.ndarray]) -> List[Run]:
     """IPOPT from each start in turn, up to the first solve a Ctrl-C interrupted."""
     runs: List[Run] = []
@@ -172,8 +186,15 @@ def _ipopt_from_each(solver: "_ipopt.IpoptSolver", starts: Sequence[np.ndarray])
 #: better than the level's best, and were a quarter of the default's time on those problems.
 FALLBACK_MAX_ITER = 600
 
-#: Random starts the native path adds at the last level: extra chances at a better local
-#: optimum, solved by the native method alone (where it does not converge no IPOPT follows).
+#: Random starts the native path adds at the last level, up to `RANDOM_UP_TO` free knots per
+#: interval as `RANDOM_STARTS`: extra chances at a better local optimum, solved by the native
+#: method alone (where it does not converge no IPOPT follows). Every solve of the default
+#: logged per start and variable set (BENCHMARKS.md, "Random starts beyond two free knots"):
+#: with 1 or 2 free knots they reach the best known optimum where no other start does (6 x 4
+#: at e = 1 by 3.6e-3, from one start in raw variables; at e = 2 by 8.8e-5, from two in
+#: scaled ones); with 3 and 4, on 18 random problems, never better than the continuation's
+#: starts (the same optimum to 5e-15), and on the paper's problem by 1.5e-8 and 8.6e-10 of
+#: the total time, while they were 72-93% of the native iterations.
 NATIVE_RANDOM_STARTS = 32
 
 
@@ -194,10 +215,13 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
         for counts in levels(problem.free_knots):
             level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
             starts = [level.naive_start()] + [insert_knots(best, level, rule) for rule in INSERTIONS]
-            if level is problem and max(counts) <= RANDOM_UP_TO:
+            randomized = level is problem and max(counts) <= RANDOM_UP_TO
+            if randomized:
                 starts += random_starts(level, RANDOM_STARTS)
-            extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if local == "native" and level is problem else ()
+            extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if local == "native" and randomized else ()
             results = solve_level(level, starts, local, extra)
+            if level is problem and local == "native":
+                results = polished(level, results)
             if not any(r.feasible or r.interrupted for r in results):
                 results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
             nit += sum(r.nit for r in results)

@@ -12,7 +12,7 @@ import time
 from typing import Callable
 
 from . import _ipopt
-from ._continuation import continuation, insert_knots, interrupted_as, solve_level
+from ._continuation import continuation, insert_knots, interrupted_as, polished, solve_level
 from ._core import HarmonyConfig
 from ._hs import InBackground, harmony_search
 from ._ipopt import solve_ipopt
@@ -275,17 +275,13 @@ def auto_small(problem: Problem) -> Run:
 def local_solves(problem: Problem, starts) -> "list[Run]":
     """The default's local solves of `problem` from each of `starts`: with free knots a
     continuation level's (`_continuation.solve_level`: the native method, IPOPT where it does
-    not converge; and the native method again from the best end point where that did not
-    converge: on a random 3 x 5 problem in motion with tolerances it stopped at its iteration
-    cap at 9.830305 s, IPOPT from the start converged at 9.838998, and from that end point
-    IPOPT went back to 9.838998 while the native method converged at 9.830305), else SLSQP
-    up to `SLSQP_UP_TO` via-points and the long-path solve beyond."""
+    not converge; then `_continuation.polished`: the native method again from the best end
+    point where that did not converge; from that end point IPOPT went back to its own
+    optimum, 9.838998 against the native method's 9.830305, on the random problem
+    `polished` names), else SLSQP up to `SLSQP_UP_TO` via-points and the long-path solve
+    beyond."""
     if problem.n_free:
-        runs = solve_level(problem, list(starts), "native")
-        best = best_of(runs)
-        if not (best.success or best.interrupted):
-            runs.append(solve_native(problem, best.x))
-        return runs
+        return polished(problem, solve_level(problem, list(starts), "native"))
     if problem.n_points <= SLSQP_UP_TO:
         return [solve_sqp(problem, z) for z in starts]
     return [solve_long_path(problem, z) for z in starts]
