@@ -404,6 +404,9 @@ def test_ctrl_c_in_solve_many_stops_the_workers_and_keeps_what_finished(tmp_path
     # Terminated, not waited for (5.3 s before); the target, 0.5 s, is for the benchmark.
     assert float(waited) < 2.5, waited
     assert lines[1] == "alive 0"
+    # And the interpreter exits: before 3.12 the pool's queue feeder kept it waiting forever
+    # (gh-94777) and the prelude's watchdog ended it with status 1 after 100 s.
+    assert done.returncode == 0, done.stderr[-2000:]
 
 
 INTERRUPT_THREADED_SEARCHES = (

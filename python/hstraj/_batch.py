@@ -369,6 +369,14 @@ def _terminate(pool: Executor) -> None:
     processes = list((getattr(pool, "_processes", None) or {}).values())
     for process in processes:
         process.terminate()
+    if processes:
+        # CPython before 3.12 (gh-94777): the call queue's feeder thread, blocked writing to a
+        # pipe no worker reads any more, held the pool's manager thread and so the
+        # interpreter's exit forever (a Ctrl-C of 2,000 problems on 3.9 hung at exit).
+        # Closing the parent's read end makes those writes fail, as 3.12's own fix does.
+        reader = getattr(getattr(pool, "_call_queue", None), "_reader", None)
+        if reader is not None:
+            reader.close()
     # Not `cancel_futures`: the tasks not started end as the broken pool's, uncancelled.
     pool.shutdown(wait=False, cancel_futures=not processes)
     # Reaped, so that none outlives the call: a terminated worker exits in milliseconds.
