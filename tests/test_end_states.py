@@ -10,6 +10,7 @@ import pytest
 
 import hstraj
 from helpers import METHODS, assert_respects_limits_densely, random_problem, solve_with, with_limits
+from hstraj import _strategies
 from hstraj._problem import END_STATES
 
 
@@ -284,6 +285,21 @@ def test_the_remainder_needs_the_problem_that_continues_the_motion():
         tr.remainder(3.0, rest.with_free_knots(0))
     with pytest.raises(TypeError):
         tr.remainder(3.0, "rest")
+
+
+def test_the_free_knot_default_in_motion_starts_from_the_default_without_free_knots():
+    """In motion the continuation starts from the default's own solve of the spline without
+    free knots (its 10,000-iteration search and SLSQP), not from "hybrid"'s 200,000-iteration
+    search, which costs seconds there (no closed-form time scaling): the same motion here."""
+    p = moving(PAPER.with_free_knots(1), 0)
+    r, hybrid = hstraj.solve(p), hstraj.solve(p, method="hybrid")
+    assert r.method == "hybrid" and r.success and r.settings["start"] == "continuation"
+    assert r.settings["iterations"] == _strategies.AUTO_HS_ITERATIONS and "strategy" in r.settings
+    assert hybrid.settings["iterations"] == hstraj.HarmonyConfig().iterations
+    assert r.total_time == pytest.approx(hybrid.total_time, rel=1e-9)
+    assert_meets_the_states(r)
+    # With search settings given, the default is "hybrid" with them, in motion too.
+    assert hstraj.solve(p, iterations=5_000).settings["iterations"] == 5_000
 
 
 def test_the_default_from_the_remainder_is_never_longer_than_carrying_on():

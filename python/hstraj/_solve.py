@@ -81,7 +81,23 @@ def _auto_alone(problem: Problem, options: SearchOptions) -> Run:
         return solve_long_path(problem, problem.naive_start())
     if chosen == "portfolio":
         return auto_small(problem)
+    if problem.n_free and not problem.at_rest and not options.given:
+        return _free_knots_in_motion(problem, options)
     return _hybrid(problem, options)
+
+
+def _free_knots_in_motion(problem: Problem, options: SearchOptions) -> Run:
+    """The default with free knots for a motion that does not start and end at rest: the
+    continuation from the default's own solve of the spline without free knots. In motion
+    Harmony Search has no closed-form time scaling (a candidate costs about 12 times as
+    much), and the 200,000 iterations of "hybrid"'s search took 0.9-4.8 s where the default
+    without free knots took 0.06-0.24 s, to the same optimum of that spline or a shorter one;
+    the continuations from the two ended at the same motions to 4e-10, or shorter (BENCHMARKS.md,
+    "The free-knot default in motion")."""
+    base = _auto_alone(problem.with_free_knots(0), options)
+    if base.interrupted:
+        return with_free_knots(base, problem, "hybrid")
+    return continuation(problem, base, "hybrid")
 
 
 def _hs(problem: Problem, options: SearchOptions) -> Run:
