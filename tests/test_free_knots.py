@@ -95,12 +95,13 @@ def test_every_method_works_with_free_knots():
     assert r.feasible
 
 
-@pytest.mark.parametrize("e", [1, 2, 3])
-def test_random_starts_join_the_last_level_up_to_two_free_knots(e, monkeypatch):
+@pytest.mark.parametrize("e, moving", [(1, False), (2, False), (3, False), (3, True)])
+def test_random_starts_join_the_last_level_up_to_two_free_knots(e, moving, monkeypatch):
     """The portfolio's size by level (`_continuation.RANDOM_UP_TO`): every level solves the
     naive start and the three insertions; the last adds `RANDOM_STARTS` for every local
     solver and `NATIVE_RANDOM_STARTS` for the native method alone, with up to two free knots
-    per interval only (beyond, measured, they never won and were most of the work)."""
+    per interval only (beyond, measured, they never won at rest and were most of the work);
+    in motion the native ones at every count (there they won by up to 12%)."""
     seen = []
     solve_level = _continuation.solve_level
 
@@ -109,14 +110,14 @@ def test_random_starts_join_the_last_level_up_to_two_free_knots(e, monkeypatch):
         return solve_level(level, starts, local, extra)
 
     monkeypatch.setattr(_continuation, "solve_level", spy)
-    p = hstraj.Problem([[0.0, 0.0], [30.0, -20.0], [10.0, 25.0]], [80, 60], [60, 90], [100, 70], free_knots=e)
+    start = {"start_velocity": [10.0, -5.0]} if moving else {}
+    p = hstraj.Problem([[0.0, 0.0], [30.0, -20.0], [10.0, 25.0]], [80, 60], [60, 90], [100, 70], free_knots=e, **start)
     r = hstraj.solve(p)
     assert r.success and r.problem.free_knots == (e, e)
-    plain = 1 + len(INSERTIONS)
+    plain, few = 1 + len(INSERTIONS), e <= _continuation.RANDOM_UP_TO
     last = (
-        (plain + _continuation.RANDOM_STARTS, _continuation.NATIVE_RANDOM_STARTS)
-        if e <= _continuation.RANDOM_UP_TO
-        else (plain, 0)
+        plain + (_continuation.RANDOM_STARTS if few else 0),
+        _continuation.NATIVE_RANDOM_STARTS if few or moving else 0,
     )
     assert seen == [((k, k), plain, 0) for k in range(1, e)] + [((e, e), *last)]
 

@@ -124,8 +124,8 @@ def interrupted_as(
 #: The local solvers of a level: "native" (the default: the core's interior-point method from
 #: every start at once, in parallel on every core, each start in both of its variable sets,
 #: `_native.NATIVE_VARIABLES`; then IPOPT, where casadi can be imported, from the starts it
-#: converged from in neither; and at the last level, with up to `RANDOM_UP_TO` free knots
-#: per interval, `NATIVE_RANDOM_STARTS` more, native only; then `polished`) or "ipopt"
+#: converged from in neither; and at the last level `NATIVE_RANDOM_STARTS` more, native
+#: only, where that constant says; then `polished`) or "ipopt"
 #: (IPOPT from every start: `method="ipopt"`). Measured side by side (BENCHMARKS.md,
 #: "Native solver"): on the 22 benchmark problems without position limits the native path
 #: reached the IPOPT path's optimum on all and beat it by 0.35% on one, in 36.1 s in all
@@ -186,15 +186,17 @@ def _ipopt_from_each(solver: "_ipopt.IpoptSolver", starts: Sequence[np.ndarray])
 #: better than the level's best, and were a quarter of the default's time on those problems.
 FALLBACK_MAX_ITER = 600
 
-#: Random starts the native path adds at the last level, up to `RANDOM_UP_TO` free knots per
-#: interval as `RANDOM_STARTS`: extra chances at a better local optimum, solved by the native
-#: method alone (where it does not converge no IPOPT follows). Every solve of the default
-#: logged per start and variable set (BENCHMARKS.md, "Random starts beyond two free knots"):
-#: with 1 or 2 free knots they reach the best known optimum where no other start does (6 x 4
-#: at e = 1 by 3.6e-3, from one start in raw variables; at e = 2 by 8.8e-5, from two in
-#: scaled ones); with 3 and 4, on 18 random problems, never better than the continuation's
-#: starts (the same optimum to 5e-15), and on the paper's problem by 1.5e-8 and 8.6e-10 of
-#: the total time, while they were 72-93% of the native iterations.
+#: Random starts the native path adds at the last level: extra chances at a better local
+#: optimum, solved by the native method alone (where it does not converge no IPOPT follows).
+#: At rest up to `RANDOM_UP_TO` free knots per interval, as `RANDOM_STARTS`; in motion at
+#: every count. Every solve of the default logged per start and variable set (BENCHMARKS.md,
+#: "Random starts beyond two free knots"): with 1 or 2 free knots they reach the best known
+#: optimum where no other start does (6 x 4 at e = 1 by 3.6e-3, from one start in raw
+#: variables; at e = 2 by 8.8e-5, from two in scaled ones); at rest with 3 and 4, on 18
+#: random problems, never better than the continuation's starts (the same optimum to
+#: 5e-15), and on the paper's problem by 1.5e-8 and 8.6e-10 of the total time, while they
+#: were 72-93% of the native iterations; in motion with 3 and 4 they won on 5 of 12
+#: problems, by up to 12%.
 NATIVE_RANDOM_STARTS = 32
 
 
@@ -215,10 +217,11 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
         for counts in levels(problem.free_knots):
             level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
             starts = [level.naive_start()] + [insert_knots(best, level, rule) for rule in INSERTIONS]
-            randomized = level is problem and max(counts) <= RANDOM_UP_TO
-            if randomized:
+            few = max(counts) <= RANDOM_UP_TO
+            if level is problem and few:
                 starts += random_starts(level, RANDOM_STARTS)
-            extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if local == "native" and randomized else ()
+            native_random = level is problem and local == "native" and (few or not level.at_rest)
+            extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if native_random else ()
             results = solve_level(level, starts, local, extra)
             if level is problem and local == "native":
                 results = polished(level, results)
