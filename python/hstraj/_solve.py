@@ -91,9 +91,11 @@ def _free_knots_in_motion(problem: Problem, options: SearchOptions) -> Run:
     continuation from the default's own solve of the spline without free knots. In motion
     Harmony Search has no closed-form time scaling (a candidate costs about 12 times as
     much), and the 200,000 iterations of "hybrid"'s search took 0.9-4.8 s where the default
-    without free knots took 0.06-0.24 s, to the same optimum of that spline or a shorter one;
-    the continuations from the two ended at the same motions to 4e-10, or shorter (BENCHMARKS.md,
-    "The free-knot default in motion")."""
+    without free knots took 0.06-0.24 s, to the same optimum of that spline or a shorter one.
+    The continuations from the two ended at the same motions to 4e-10 on nine of those ten,
+    shorter on one; on twelve more the chain from this base was shorter on six and longer on
+    two (0.30% at most; BENCHMARKS.md, "The free-knot default in motion" and "Random starts
+    beyond two free knots")."""
     base = _auto_alone(problem.with_free_knots(0), options)
     if base.interrupted:
         return with_free_knots(base, problem, "hybrid")
