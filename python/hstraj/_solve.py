@@ -96,10 +96,7 @@ def _free_knots_in_motion(problem: Problem, options: SearchOptions) -> Run:
     shorter on one; on twelve more the chain from this base was shorter on six and longer on
     two (0.30% at most; BENCHMARKS.md, "The free-knot default in motion" and "Random starts
     beyond two free knots")."""
-    base = _auto_alone(problem.with_free_knots(0), options)
-    if base.interrupted:
-        return with_free_knots(base, problem, "hybrid")
-    return continuation(problem, base, "hybrid")
+    return _continued(problem, _auto_alone(problem.with_free_knots(0), options))
 
 
 def _hs(problem: Problem, options: SearchOptions) -> Run:
@@ -117,10 +114,16 @@ def _hybrid(problem: Problem, options: SearchOptions) -> Run:
     )
     if not problem.n_free:
         return searched
-    if searched.interrupted:
-        return with_free_knots(searched, problem, "hybrid")
     # Harmony Search chose the start: its polished optimum of the paper's spline.
-    return continuation(problem, searched, "hybrid")
+    return _continued(problem, searched)
+
+
+def _continued(problem: Problem, base: Run) -> Run:
+    """The free-knot `problem` continued from `base`, a run of its spline without free knots
+    (interrupted, `base` itself with the free knots inserted), as "hybrid"."""
+    if base.interrupted:
+        return with_free_knots(base, problem, "hybrid")
+    return continuation(problem, base, "hybrid")
 
 
 @dataclasses.dataclass(frozen=True)
