@@ -4,9 +4,7 @@
 //! for bit; states a limit forbids are refused; the search's numerical time scale lands on a
 //! limit.
 
-mod common;
-
-use common::{dense_spline_between, dense_state, random_problem, spec_knots, with_moving_ends};
+use crate::common::{dense_spline_between, dense_state, random_problem, spec_knots, with_moving_ends};
 use hstraj::ends::EndStates;
 use hstraj::paper::paper_problem;
 use hstraj::{ErrorKind, Evaluator, Problem, Trajectory};

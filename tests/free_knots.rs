@@ -2,9 +2,7 @@
 //! written out from the spec, 4 coefficients per interval, nalgebra LU), its peaks against
 //! dense sampling, the time scaling with free positions, and a search over them.
 
-mod common;
-
-use common::{dense_spline_through, dense_state, random_problem, spec_knots};
+use crate::common::{dense_spline_through, dense_state, random_problem, spec_knots};
 use hstraj::paper::paper_problem;
 use hstraj::{harmony_search, ConstraintHandling, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
 use rand::{Rng, SeedableRng};

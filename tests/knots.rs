@@ -3,9 +3,7 @@
 //! and from one with free knots already; a target that is not the same via-points with more
 //! free knots is refused.
 
-mod common;
-
-use common::random_problem;
+use crate::common::random_problem;
 use hstraj::knots::{insert_knots, Insertion};
 use hstraj::paper::paper_problem;
 use hstraj::{HstrajError, JointState, Problem, Trajectory};

@@ -1,9 +1,7 @@
 //! The per-interval constraint vector for SLSQP: its signs agree with the exact peaks, and
 //! its exact Jacobian (forward-mode dual numbers) agrees with finite differences.
 
-mod common;
-
-use common::{moved_vias, random_problem, with_moving_ends, with_tolerance};
+use crate::common::{moved_vias, random_problem, with_moving_ends, with_tolerance};
 use hstraj::nlp::{constraint_count, NlpEvaluator};
 use hstraj::paper::paper_problem;
 use hstraj::Evaluator;

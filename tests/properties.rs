@@ -1,9 +1,7 @@
 //! Property-based tests over random problems (1 to 8 joints, 2 to 20 via-points, random
 //! limits and intervals), against the dense nalgebra formulation in `common`.
 
-mod common;
-
-use common::{dense_spline, dense_state, sampled_peaks};
+use crate::common::{dense_spline, dense_state, sampled_peaks};
 use hstraj::{harmony_search, ConstraintHandling, Control, Evaluator, HarmonyConfig, Problem, Trajectory};
 use proptest::prelude::*;
 

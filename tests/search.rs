@@ -1,7 +1,5 @@
 //! Harmony Search on the paper's problem, and the errors of bad input.
 
-mod common;
-
 use hstraj::paper::{paper_problem, PAPER_HS_200K};
 use hstraj::{
     harmony_search, harmony_search_runs, harmony_search_runs_from, ConstraintHandling, Control, ErrorKind, Evaluator,

@@ -3,9 +3,7 @@
 //! is certified if and only if dense sampling finds it nonnegative); its Jacobian and its
 //! Hessian of the Lagrangian agree with central differences.
 
-mod common;
-
-use common::{moved_vias, random_problem, with_moving_ends, with_tolerance};
+use crate::common::{moved_vias, random_problem, with_moving_ends, with_tolerance};
 use hstraj::paper::paper_problem;
 use hstraj::simultaneous::{certify_cubic, SimultaneousNlp};
 use hstraj::{Evaluator, Objective, Problem};

@@ -1,8 +1,6 @@
 //! The spline against its definition and against an independent dense formulation.
 
-mod common;
-
-use common::{dense_spline, dense_state, random_problem, sampled_peaks};
+use crate::common::{dense_spline, dense_state, random_problem, sampled_peaks};
 use hstraj::paper::paper_problem;
 use hstraj::{Evaluator, Trajectory};
 
@@ -188,7 +186,7 @@ fn long_splines_whose_minors_leave_the_f64_range_still_agree_with_the_dense_form
     // beyond 1e308 for long intervals and below 1e-308 for short ones, so the factorisation's
     // rescaling is exercised both ways.
     for interval in [1e-3, 50.0] {
-        let (problem, _) = common::random_problem(77, 2, 150);
+        let (problem, _) = crate::common::random_problem(77, 2, 150);
         let h: Vec<f64> = (0..problem.n_intervals()).map(|i| interval * (1.0 + 0.3 * ((i % 5) as f64))).collect();
         let tr = Trajectory::new(&problem, &h, &[]).unwrap();
         for j in 0..problem.n_joints() {

@@ -4,9 +4,7 @@
 //! tolerant entries); the checks refuse what lies outside a box; knot insertion carries the
 //! positions; Harmony Search keeps them in their boxes; zero tolerances are exact passage.
 
-mod common;
-
-use common::{moved_vias, random_problem, with_moving_ends, with_tolerance};
+use crate::common::{moved_vias, random_problem, with_moving_ends, with_tolerance};
 use hstraj::knots::{insert_knots, Insertion};
 use hstraj::paper::paper_problem;
 use hstraj::problem::PositionLimits;
