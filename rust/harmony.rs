@@ -425,26 +425,7 @@ where
     F::Score: Send,
     M: Fn() -> F + Sync,
 {
-    check_runs(runs)?;
-    config.validate()?;
-    // Sizes from the user, checked against the request budget before anything is allocated:
-    // each run's memory (hms times the dimension) and every run's best point. (Here rather
-    // than in `harmony_search_from`: there, this code cost the 200k search 3%, by how the
-    // loop beside it was compiled; criterion, measured.)
-    let dimension = make_fitness().dimension() as f64;
-    let hms = config.hms as f64;
-    let memory = Request {
-        quantity: "hms",
-        value: hms,
-        count: hms * dimension,
-        what: "memory values",
-        item_bytes: 8.0,
-        hint: "use a smaller hms (or fewer free knots)",
-    };
-    memory.check()?;
-    let count = runs as f64 * dimension;
-    Request { quantity: "runs", value: runs as f64, count, what: "result values", hint: "use fewer runs", ..memory }
-        .check()?;
+    check_sizes(config, runs, make_fitness().dimension())?;
     let filled: Vec<Vec<f64>>;
     let starts = if fill && !starts.is_empty() {
         filled = (0..config.hms).map(|i| starts[i % starts.len()].clone()).collect();
@@ -491,6 +472,29 @@ fn check_starts(starts: &[Vec<f64>], dimension: usize, hms: usize) -> Result<()>
         }
     }
     Ok(())
+}
+
+/// The settings of `runs` searches of `config` in `dimension` variables, and the sizes they
+/// ask for, checked against the request budget before anything is allocated: each run's
+/// memory (hms times the dimension) and every run's best point. (Called by
+/// `harmony_search_runs_from` rather than by `harmony_search_from`: there, this code cost the
+/// 200k search 3%, by how the loop beside it was compiled; criterion, measured.)
+pub fn check_sizes(config: &HarmonyConfig, runs: usize, dimension: usize) -> Result<()> {
+    check_runs(runs)?;
+    config.validate()?;
+    let hms = config.hms as f64;
+    let memory = Request {
+        quantity: "hms",
+        value: hms,
+        count: hms * dimension as f64,
+        what: "memory values",
+        item_bytes: 8.0,
+        hint: "use a smaller hms (or fewer free knots)",
+    };
+    memory.check()?;
+    let count = runs as f64 * dimension as f64;
+    Request { quantity: "runs", value: runs as f64, count, what: "result values", hint: "use fewer runs", ..memory }
+        .check()
 }
 
 /// Most independent runs one call takes.

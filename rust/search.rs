@@ -353,6 +353,15 @@ pub fn harmony_search_runs_from(
     runs.into_iter().map(|run| SearchResult::from_run(problem, config, run)).collect()
 }
 
+/// The error `harmony_search_runs` would raise for the settings and sizes of `runs` searches
+/// of `config` on `problem`, without searching: for a caller that searches another problem
+/// first (Harmony Search with free knots searches the spline without them), so that a size
+/// too large is refused before that work, not after it.
+pub fn check_search_sizes(problem: &Problem, config: &HarmonyConfig, runs: usize) -> Result<()> {
+    // Both fitnesses (`TimeScaling`, `Penalty`) search the decision vector's variables.
+    harmony::check_sizes(config, runs, problem.n_variables())
+}
+
 /// The search's variables of the decision vector `z` (see `harmony_search_runs_from`).
 fn search_variables(
     problem: &Problem,

@@ -1,7 +1,7 @@
 //! The core's integration tests, one module per subject, linked into one test binary: the
-//! release profile links with fat LTO, and one binary instead of fourteen took the CI's
-//! `cargo test --release` from 5 min 18 s to BUILD_TIME on the 2-core machine (the tests
-//! themselves run in about 4 s).
+//! release profile links with fat LTO, and one binary instead of fourteen took
+//! `cargo test --release --no-run` after the wheel's build from 5 min 18 s to 50 s on the
+//! 2-core machine (the 69 tests themselves run in about 3 s).
 
 mod common;
 

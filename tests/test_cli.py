@@ -17,6 +17,7 @@ def run(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "hstraj", *map(str, args)], capture_output=True, text=True, cwd=cwd)
 
 
+@pytest.mark.slow
 def test_demo_prints_the_paper_comparison(tmp_path):
     figure, comparison = tmp_path / "paper.png", tmp_path / "side_by_side.png"
     out = run("demo", "--iterations", 20000, "--plot", figure, "--free-knots", 1, "--comparison", comparison)
@@ -34,6 +35,7 @@ def test_demo_prints_the_paper_comparison(tmp_path):
     assert figure.stat().st_size > 10_000 and comparison.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_solve_with_free_knots_from_the_flag_and_from_the_file(tmp_path):
     result_path = tmp_path / "r.json"
     out = run("solve", EXAMPLES / "paper.json", "--free-knots", 1, "--output", result_path)

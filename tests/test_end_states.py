@@ -208,6 +208,7 @@ def test_a_motion_from_a_state_starts_in_it():
         hstraj.Problem.from_state(state.position, PAPER.waypoints, PAPER.max_velocity, 1, 1)
 
 
+@pytest.mark.slow
 def test_continuing_a_motion_keeps_its_remaining_via_points_and_settings():
     source = with_limits(PAPER, 5.0).with_free_knots([1, 2, 1])
     result = hstraj.solve(source, "sqp")
@@ -231,6 +232,7 @@ def test_continuing_a_motion_keeps_its_remaining_via_points_and_settings():
         hstraj.Problem.continuing(tr, t, speed=2)
 
 
+@pytest.mark.slow
 def test_re_planning_the_rest_of_a_motion_from_mid_motion_is_no_longer():
     """The rest of a motion is a motion of the continuing problem when that has as many
     knots: cut the paper's e = 1 optimum at 3 s (inside its second via-interval, which keeps
@@ -287,6 +289,7 @@ def test_the_remainder_needs_the_problem_that_continues_the_motion():
         tr.remainder(3.0, "rest")
 
 
+@pytest.mark.slow
 def test_the_free_knot_default_in_motion_starts_from_the_default_without_free_knots():
     """In motion the continuation starts from the default's own solve of the spline without
     free knots (its 10,000-iteration search and SLSQP), not from "hybrid"'s 200,000-iteration
@@ -302,6 +305,7 @@ def test_the_free_knot_default_in_motion_starts_from_the_default_without_free_kn
     assert hstraj.solve(p, iterations=5_000).settings["iterations"] == 5_000
 
 
+@pytest.mark.slow
 def test_the_default_from_the_remainder_is_never_longer_than_carrying_on():
     """Cut at 1 s, the default alone re-plans the paper's e = 1 motion slower than its rest
     (it finds another local optimum); given the rest as x0, never."""

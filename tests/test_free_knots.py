@@ -81,6 +81,7 @@ def test_inserting_a_knot_on_the_curve_leaves_the_motion_unchanged(paper_free, r
         np.testing.assert_allclose(getattr(b, q), getattr(a, q), atol=1e-7)
 
 
+@pytest.mark.slow
 def test_every_method_works_with_free_knots():
     p = hstraj.paper_problem().with_free_knots(1)
     hs = hstraj.solve(p, method="hs", iterations=20_000)
@@ -122,6 +123,7 @@ def test_random_starts_join_the_last_level_up_to_two_free_knots(e, moving, monke
     assert seen == [((k, k), plain, 0) for k in range(1, e)] + [((e, e), *last)]
 
 
+@pytest.mark.slow
 def test_position_limits_hold_with_free_knots():
     base = hstraj.paper_problem()
     lo, hi = base.waypoints.min(axis=0) - 1.0, base.waypoints.max(axis=0) + 1.0
@@ -194,6 +196,7 @@ def test_bad_free_positions_are_refused():
         hstraj.solve(p, method="sqp", x0=np.ones(p.n_intervals + 1))
 
 
+@pytest.mark.slow
 def test_compare_handles_free_knots():
     c = hstraj.compare(hstraj.paper_problem().with_free_knots(1), seeds=1, verbose=False)
     assert c.paper is None  # the paper's figures are for its own spline

@@ -594,6 +594,18 @@ def test_sizes_that_cannot_fit_are_refused_before_allocating(make, quantity):
     assert err.value.quantity == quantity
 
 
+def test_a_free_knot_search_too_large_is_refused_before_its_pre_search(monkeypatch):
+    # Harmony Search with free knots searches the spline without them first; with 100,000
+    # runs that took 13.5 s before the free-knot search refused its size.
+    from hstraj import _strategies
+
+    searched = []
+    monkeypatch.setattr(_strategies, "harmony_search", lambda problem, *a, **k: searched.append(problem))
+    with pytest.raises(InvalidArgumentError, match="runs = 100000 asks for"):
+        hstraj.solve(P.with_free_knots(1000), method="hs", iterations=10, runs=100_000)
+    assert searched == []
+
+
 DASK_KILL_ONE_WORKER = (
     SCRIPT_PRELUDE
     + """

@@ -62,6 +62,7 @@ def test_native_and_ipopt_agree(case, variables):
         assert back.total_time <= theirs.total_time * (1 + 1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("e, reference", [(1, 7.874780), (2, 7.713157)])
 def test_the_continuation_on_the_native_method_reaches_the_reference_optima(e, reference):
     problem = hstraj.paper_problem().with_free_knots(e)

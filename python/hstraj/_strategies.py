@@ -91,6 +91,9 @@ def search_from_the_paper_spline(problem: Problem, settings: HarmonyConfig, time
     fills the memory, and the pitch adjustments move the knots from there (e = 1, 2, 4 on
     the paper's problem: 8.126, 8.310, 8.526 s; BENCHMARKS.md). The result is never slower
     than the pre-search's motion."""
+    # The settings and sizes of the search with free knots are refused before the pre-search,
+    # not after it (`runs` = 100,000 at 1000 free knots per interval cost 13.5 s first).
+    problem._core.check_harmony_search(settings)
     began = time.perf_counter()
     base_problem = problem.with_free_knots(0)
     iterations = max(1, int(settings.iterations * FREE_KNOT_PRE_SEARCH))

@@ -24,7 +24,7 @@ use crate::knots::{insert_knots, Insertion};
 use crate::native;
 use crate::nlp::NlpEvaluator;
 use crate::problem::{KnotKind, Objective, Problem};
-use crate::search::harmony_search_runs_from;
+use crate::search::{check_search_sizes, harmony_search_runs_from};
 use crate::trajectory::Trajectory;
 
 #[pyclass(module = "hstraj._core", name = "CoreProblem", frozen)]
@@ -368,6 +368,12 @@ impl CoreProblem {
         let h = self.variables(&x)?;
         let mut gradient = vec![0.0; h.len()];
         Ok(NlpEvaluator::new(&self.problem).objective_and_gradient(&self.problem, h, &mut gradient))
+    }
+
+    /// Raises the error `harmony_search(config)` would raise for its settings and sizes,
+    /// without searching: for a caller that searches another problem first.
+    fn check_harmony_search(&self, config: &PyHarmonyConfig) -> PyResult<()> {
+        check_search_sizes(&self.problem, &config.core, config.runs).map_err(to_py)
     }
 
     /// Harmony Search runs with the GIL released, one `SearchRun` each, in run order.
