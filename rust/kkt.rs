@@ -188,8 +188,11 @@ impl KktFactor {
 /// position of each entry in it.
 fn compress(n: usize, entries: impl Iterator<Item = (usize, usize)>) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
     let entries: Vec<(usize, usize)> = entries.collect();
-    let mut order: Vec<usize> = (0..entries.len()).collect();
-    order.sort_unstable_by_key(|&i| (entries[i].1, entries[i].0));
+    // Ordered by (column, row) with two stable counting sorts, by row and then by column:
+    // O(entries + n), where a comparison sort took 15% of a 256 x 7 long-path solve
+    // (callgrind: 368 M of its 2,500 M instructions).
+    let by_row = counting_sort(n, (0..entries.len()).collect(), |i| entries[i].0);
+    let order = counting_sort(n, by_row, |i| entries[i].1);
     let mut col_ptr = vec![0usize; n + 1];
     let mut row_idx = Vec::with_capacity(entries.len());
     let mut position = vec![0usize; entries.len()];
@@ -207,6 +210,24 @@ fn compress(n: usize, entries: impl Iterator<Item = (usize, usize)>) -> (Vec<usi
         col_ptr[c + 1] += col_ptr[c];
     }
     (col_ptr, row_idx, position)
+}
+
+/// `items` stably ordered by `key` (each below `n`).
+fn counting_sort(n: usize, items: Vec<usize>, key: impl Fn(usize) -> usize) -> Vec<usize> {
+    let mut start = vec![0usize; n + 1];
+    for &i in &items {
+        start[key(i) + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut sorted = vec![0usize; items.len()];
+    for &i in &items {
+        let k = key(i);
+        sorted[start[k]] = i;
+        start[k] += 1;
+    }
+    sorted
 }
 
 #[cfg(test)]
@@ -228,5 +249,34 @@ mod tests {
         }
         // The primal block indefinite: the inertia is wrong.
         assert!(matches!(factor.factor(&[-1.0, 1.0, 3.0, 1.0, -1.0, -1.0]), Inertia::Wrong(_)));
+    }
+
+    #[test]
+    fn compress_orders_rows_within_columns_and_maps_every_entry_to_its_place() {
+        let n = 40;
+        // A fixed pseudo-random sequence (an LCG): entries in no order, with duplicates.
+        let mut state = 12345u64;
+        let mut next = |bound: usize| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 33) as usize) % bound
+        };
+        let entries: Vec<(usize, usize)> = (0..600)
+            .map(|_| {
+                let (a, b) = (next(n), next(n));
+                (a.min(b), a.max(b))
+            })
+            .collect();
+        let (col_ptr, row_idx, position) = compress(n, entries.iter().copied());
+        let mut distinct = entries.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        assert_eq!(row_idx.len(), distinct.len());
+        for c in 0..n {
+            let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
+            assert!(rows.windows(2).all(|w| w[0] < w[1]), "column {c}: rows {rows:?}");
+        }
+        for (&(r, c), &p) in entries.iter().zip(&position) {
+            assert!(col_ptr[c] <= p && p < col_ptr[c + 1] && row_idx[p] == r, "({r}, {c}) placed at {p}");
+        }
     }
 }

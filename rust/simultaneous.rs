@@ -451,17 +451,30 @@ impl SimultaneousNlp {
 
     /// The Jacobian's values at `x`, in the order of `jacobian_structure`.
     pub fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
-        let mut out = [G::from(0.0); MAX_OUT];
-        let mut local = [G::from(0.0); MAX_LOCAL];
         for element in &self.elements {
-            for (p, &g) in element.vars.iter().enumerate() {
-                local[p] = G::variable(x[g], p);
+            // Forward mode costs the number of local variables: each element is differentiated
+            // over as many as it has (over `MAX_LOCAL` = 9 for every element, the Jacobian took
+            // 140 M instructions of a 256 x 7 long-path solve, 109 M now; callgrind).
+            match element.vars.len() {
+                0..=4 => self.set_element_jacobian::<4>(element, x, values),
+                5 => self.set_element_jacobian::<5>(element, x, values),
+                6 => self.set_element_jacobian::<6>(element, x, values),
+                7 => self.set_element_jacobian::<7>(element, x, values),
+                8 => self.set_element_jacobian::<8>(element, x, values),
+                _ => self.set_element_jacobian::<MAX_LOCAL>(element, x, values),
             }
-            let local = &local[..element.vars.len()];
-            self.element_outputs(element, local, &mut out);
-            for &(o, p, slot) in &element.jacobian {
-                values[slot] = out[o].gradient[p];
-            }
+        }
+    }
+
+    fn set_element_jacobian<const D: usize>(&self, element: &Element, x: &[f64], values: &mut [f64]) {
+        let mut local = [Gradient::<D>::from(0.0); D];
+        for (p, &g) in element.vars.iter().enumerate() {
+            local[p] = Gradient::variable(x[g], p);
+        }
+        let mut out = [Gradient::<D>::from(0.0); MAX_OUT];
+        self.element_outputs(element, &local[..element.vars.len()], &mut out);
+        for &(o, p, slot) in &element.jacobian {
+            values[slot] = out[o].gradient[p];
         }
     }
 
