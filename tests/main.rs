@@ -1,7 +1,7 @@
-//! The core's integration tests, one module per subject, linked into one test binary: the
-//! release profile links with fat LTO, and one binary instead of fourteen took
-//! `cargo test --release --no-run` after the wheel's build from 5 min 18 s to 50 s on the
-//! 2-core machine (the 69 tests themselves run in about 3 s).
+//! The core's integration tests, one module per subject, linked into one test binary
+//! instead of fourteen: each binary is a link of the core and its dependencies, which under
+//! the release profile's fat LTO is slow. (In CI the dependencies' compilation dominates the
+//! build either way: `.ci/run` builds these tests in its `ci` profile, beside the wheel.)
 
 mod common;
 
