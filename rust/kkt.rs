@@ -189,8 +189,8 @@ impl KktFactor {
 fn compress(n: usize, entries: impl Iterator<Item = (usize, usize)>) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
     let entries: Vec<(usize, usize)> = entries.collect();
     // Ordered by (column, row) with two stable counting sorts, by row and then by column:
-    // O(entries + n), where a comparison sort took 15% of a 256 x 7 long-path solve
-    // (callgrind: 368 M of its 2,500 M instructions).
+    // O(entries + n) instead of a comparison sort's O(entries log entries): a 256 x 7
+    // long-path solve, 2,502 M -> 2,439 M instructions (callgrind).
     let by_row = counting_sort(n, (0..entries.len()).collect(), |i| entries[i].0);
     let order = counting_sort(n, by_row, |i| entries[i].1);
     let mut col_ptr = vec![0usize; n + 1];
