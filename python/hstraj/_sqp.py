@@ -9,7 +9,6 @@ import warnings
 from typing import Optional
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ._core import FEASIBILITY_TOLERANCE
 from ._problem import Problem
@@ -163,6 +162,11 @@ def solve_sqp(
 
 def _one_pass(objective, x0: np.ndarray, bounds, constraint, options: SlsqpOptions):
     """One SLSQP pass in scaled variables, from `x0`."""
+    # Imported on first use: scipy.optimize is 0.6-0.9 s of `import hstraj` otherwise, which
+    # every command of the CLI (even `--help` and a refused file) and every worker process
+    # of `solve_many` would pay, whether or not it runs SLSQP.
+    from scipy.optimize import minimize
+
     with warnings.catch_warnings():
         # SLSQP may step outside the bounds by rounding; the floor of `solve_sqp` absorbs it.
         warnings.simplefilter("ignore", RuntimeWarning)
