@@ -1,7 +1,8 @@
 //! criterion benches of the core: one candidate evaluation on the paper's problem (at rest
 //! and in motion at its ends), a full
 //! 200,000-iteration search, the cost per iteration against problem size, and one native
-//! local solve of the free-knot formulation from each of the paper's continuation starts.
+//! local solve of the free-knot formulation from each of the paper's continuation starts,
+//! and the long-path solve of two random walks.
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use hstraj::paper::paper_problem;
@@ -108,5 +109,41 @@ fn native_solve(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, candidate_evaluation, full_search, scaling, native_solve);
+/// A random walk of `n_points` via-points (steps uniform in [-30, 30) degrees) with the
+/// paper's limits cycled over `n_joints` joints: the long paths of `benches/scale.py`.
+fn walk_problem(n_points: usize, n_joints: usize) -> Problem {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
+    let mut position = vec![0.0; n_joints];
+    let mut rows = Vec::with_capacity(n_points * n_joints);
+    for _ in 0..n_points {
+        for q in position.iter_mut() {
+            *q += rng.random_range(-30.0..30.0);
+            rows.push(*q);
+        }
+    }
+    let cycled = |limits: &[f64]| (0..n_joints).map(|j| limits[j % limits.len()]).collect::<Vec<_>>();
+    use hstraj::paper::{MAX_ACCELERATION, MAX_JERK, MAX_VELOCITY};
+    Problem::new(&rows, n_joints, &cycled(&MAX_VELOCITY), &cycled(&MAX_ACCELERATION), &cycled(&MAX_JERK)).unwrap()
+}
+
+/// The long-path solve of the default (`_strategies.solve_long_path`: scaled variables, a
+/// tolerance of 1e-12, the filter's `theta_max_factor` 1e4) from equal intervals scaled to
+/// the limits, its analysis included.
+fn long_path(c: &mut Criterion) {
+    let mut group = c.benchmark_group("native long path");
+    group.sample_size(10);
+    let options = hstraj::interior::Options { tol: 1e-12, theta_max_factor: 1e4, ..native::default_options() };
+    for (points, joints) in [(128, 6), (256, 7)] {
+        let problem = walk_problem(points, joints);
+        let ones = vec![1.0; problem.n_intervals()];
+        let scale = Evaluator::new(&problem).score(&problem, &ones, &[]).scale;
+        let start: Vec<f64> = ones.iter().map(|h| h * scale).collect();
+        group.bench_function(format!("{points} x {joints}"), |b| {
+            b.iter(|| native::solve(&problem, &start, &options, native::Variables::Scaled, &Control::default()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, candidate_evaluation, full_search, scaling, native_solve, long_path);
 criterion_main!(benches);

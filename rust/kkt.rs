@@ -12,8 +12,12 @@
 //!
 //! For the simultaneous formulation AMD finds the structure the issue asks a solver to
 //! exploit: every joint's variables are a banded chain in time, coupled to the other joints
-//! only through the interval times, so the elimination leaves a dense block the size of the
-//! number of intervals.
+//! only through the interval times, and each interval only to its neighbours, so the factor
+//! stays banded: 3.2-4.9 flops per entry of L from the paper's problem at one free knot per
+//! interval (494 rows) to a 256 x 7 long path (18,233 rows, 107,261 entries). faer's
+//! supernodal LDL^T, whose dense kernels pay only on denser factors (faer's own rule: above
+//! 40 flops per entry), measured 2.8 times slower on the 128 x 6 long path (criterion, the
+//! `native long path` bench: 616 ms against 218 ms), so the simplicial one is kept.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
