@@ -110,7 +110,8 @@ fn native_solve(c: &mut Criterion) {
 }
 
 /// A random walk of `n_points` via-points (steps uniform in [-30, 30) degrees) with the
-/// paper's limits cycled over `n_joints` joints: the long paths of `benches/scale.py`.
+/// paper's limits cycled over `n_joints` joints: the long paths of `benches/scale.py`, from
+/// another generator (so other walks, and other times, than that script's).
 fn walk_problem(n_points: usize, n_joints: usize) -> Problem {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
     let mut position = vec![0.0; n_joints];

@@ -48,11 +48,28 @@ use crate::trajectory::Trajectory;
 /// path of two via-points, both tolerant, has nine (its interval, the two next to it, two
 /// accelerations, the two via positions the extra knots follow, two certificates).
 pub const MAX_LOCAL: usize = 9;
-type H = Hyper<MAX_LOCAL>;
 type G = Gradient<MAX_LOCAL>;
 
 /// Most outputs of one element.
 const MAX_OUT: usize = 6;
+
+/// `$nlp.$method::<D>($args)` with `D` the smallest const size of at least `$count` local
+/// variables: forward-mode derivatives cost the number of local variables (second order, its
+/// square), so each element is differentiated over as many as it has, not over `MAX_LOCAL`
+/// (the Jacobian over 9 for every element took 140 M instructions of a 256 x 7 long-path
+/// solve, 109 M sized; callgrind).
+macro_rules! by_local_size {
+    ($count:expr, $nlp:ident . $method:ident ( $($arg:expr),* )) => {
+        match $count {
+            0..=4 => $nlp.$method::<4>($($arg),*),
+            5 => $nlp.$method::<5>($($arg),*),
+            6 => $nlp.$method::<6>($($arg),*),
+            7 => $nlp.$method::<7>($($arg),*),
+            8 => $nlp.$method::<8>($($arg),*),
+            _ => $nlp.$method::<MAX_LOCAL>($($arg),*),
+        }
+    };
+}
 
 /// Where a knot's position comes from, in an element's local variables.
 #[derive(Debug, Clone, Copy)]
@@ -290,33 +307,16 @@ impl SimultaneousNlp {
     /// The structural nonzeros of every element, found by evaluating it at two points of
     /// pseudo-random values: an entry of a polynomial or rational function that vanishes at
     /// both is zero everywhere (but on a set of measure zero, which fixed points avoid).
-    #[allow(clippy::needless_range_loop)] // (output, local, local) indices of small matrices
+    /// Each element in forward mode over its own number of variables (`by_local_size`): over
+    /// `MAX_LOCAL` for every element, building the NLP took 204 M of the 2,439 M instructions
+    /// of a 256 x 7 long-path solve, 54 M so (callgrind; the same structure, the same end
+    /// point to the bit).
+    #[allow(clippy::needless_range_loop)] // (local, local) indices of a small matrix
     fn find_structure(&mut self) {
         let mut hessian_slots: HashMap<(usize, usize), usize> = HashMap::new();
         let mut elements = std::mem::take(&mut self.elements);
         for element in &mut elements {
-            let mut jac = [[false; MAX_LOCAL]; MAX_OUT];
-            let mut hes = [[false; MAX_LOCAL]; MAX_LOCAL];
-            for trial in 0..2 {
-                let x: Vec<H> = (0..element.vars.len())
-                    .map(|i| H::variable(0.5 + 0.37 * ((i * 7 + trial * 13 + 3) % 11) as f64 / 11.0, i))
-                    .collect();
-                let mut out = [H::from(0.0); MAX_OUT];
-                let objective = self.element_outputs(element, &x, &mut out);
-                for (o, value) in out.iter().enumerate().take(element.n_out) {
-                    for p in 0..element.vars.len() {
-                        jac[o][p] |= value.gradient[p] != 0.0;
-                        for r in 0..element.vars.len() {
-                            hes[p][r] |= value.second(p, r) != 0.0;
-                        }
-                    }
-                }
-                for p in 0..element.vars.len() {
-                    for r in 0..element.vars.len() {
-                        hes[p][r] |= objective.second(p, r) != 0.0;
-                    }
-                }
-            }
+            let (jac, hes) = by_local_size!(element.vars.len(), self.element_structure(element));
             for (o, row) in jac.iter().enumerate().take(element.n_out) {
                 for (p, &nonzero) in row.iter().enumerate().take(element.vars.len()) {
                     if nonzero {
@@ -343,6 +343,41 @@ impl SimultaneousNlp {
             }
         }
         self.elements = elements;
+    }
+
+    /// Which outputs of `element` depend on which of its local variables, and which pairs of
+    /// them its outputs' and objective's second derivatives join (`find_structure`), in
+    /// forward mode over `D` variables (`by_local_size`).
+    #[allow(clippy::needless_range_loop)] // (output, local, local) indices of small matrices
+    fn element_structure<const D: usize>(
+        &self,
+        element: &Element,
+    ) -> ([[bool; MAX_LOCAL]; MAX_OUT], [[bool; MAX_LOCAL]; MAX_LOCAL]) {
+        let count = element.vars.len();
+        let mut jac = [[false; MAX_LOCAL]; MAX_OUT];
+        let mut hes = [[false; MAX_LOCAL]; MAX_LOCAL];
+        for trial in 0..2 {
+            let mut x = [Hyper::<D>::from(0.0); D];
+            for (i, value) in x.iter_mut().enumerate().take(count) {
+                *value = Hyper::variable(0.5 + 0.37 * ((i * 7 + trial * 13 + 3) % 11) as f64 / 11.0, i);
+            }
+            let mut out = [Hyper::<D>::from(0.0); MAX_OUT];
+            let objective = self.element_outputs(element, &x[..count], &mut out);
+            for (o, value) in out.iter().enumerate().take(element.n_out) {
+                for p in 0..count {
+                    jac[o][p] |= value.gradient[p] != 0.0;
+                    for r in 0..count {
+                        hes[p][r] |= value.second(p, r) != 0.0;
+                    }
+                }
+            }
+            for p in 0..count {
+                for r in 0..count {
+                    hes[p][r] |= objective.second(p, r) != 0.0;
+                }
+            }
+        }
+        (jac, hes)
     }
 
     pub fn layout(&self) -> Layout {
@@ -452,17 +487,7 @@ impl SimultaneousNlp {
     /// The Jacobian's values at `x`, in the order of `jacobian_structure`.
     pub fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
         for element in &self.elements {
-            // Forward mode costs the number of local variables: each element is differentiated
-            // over as many as it has (over `MAX_LOCAL` = 9 for every element, the Jacobian took
-            // 140 M instructions of a 256 x 7 long-path solve, 109 M now; callgrind).
-            match element.vars.len() {
-                0..=4 => self.set_element_jacobian::<4>(element, x, values),
-                5 => self.set_element_jacobian::<5>(element, x, values),
-                6 => self.set_element_jacobian::<6>(element, x, values),
-                7 => self.set_element_jacobian::<7>(element, x, values),
-                8 => self.set_element_jacobian::<8>(element, x, values),
-                _ => self.set_element_jacobian::<MAX_LOCAL>(element, x, values),
-            }
+            by_local_size!(element.vars.len(), self.set_element_jacobian(element, x, values));
         }
     }
 
@@ -484,16 +509,7 @@ impl SimultaneousNlp {
         values.fill(0.0);
         let objective_weight = obj_factor / self.objective_unit;
         for element in &self.elements {
-            // Second-order forward mode costs the square of the number of local variables:
-            // each element is differentiated over as many as it has.
-            match element.vars.len() {
-                0..=4 => self.add_element_hessian::<4>(element, x, objective_weight, lambda, values),
-                5 => self.add_element_hessian::<5>(element, x, objective_weight, lambda, values),
-                6 => self.add_element_hessian::<6>(element, x, objective_weight, lambda, values),
-                7 => self.add_element_hessian::<7>(element, x, objective_weight, lambda, values),
-                8 => self.add_element_hessian::<8>(element, x, objective_weight, lambda, values),
-                _ => self.add_element_hessian::<MAX_LOCAL>(element, x, objective_weight, lambda, values),
-            }
+            by_local_size!(element.vars.len(), self.add_element_hessian(element, x, objective_weight, lambda, values));
         }
     }
 

@@ -27,8 +27,11 @@ STARTED_BAR = textwrap.dedent(
         def update(self, count):
             self.n += count
             if self.n > 0 and not self.told:
-                print("started", flush=True)
+                # Told first: the Ctrl-C the test sends on reading the line can interrupt
+                # `print` after the line is out, and the search's last update would then
+                # print it again (what made the hybrid's test fail on CPython 3.9).
                 self.told = True
+                print("started", flush=True)
 
         def close(self):
             pass
@@ -237,10 +240,6 @@ def test_ctrl_c_in_the_free_knot_continuation_gives_a_motion_of_the_callers_prob
     assert "WARNING" not in err
 
 
-# On CPython 3.9 (only) a second progress bar sometimes reports progress before the child's
-# output (3 of 8 runs on the session-13 VM, also with the suite alone): a search that begins
-# after the Ctrl-C, or a late first update. Left open in the notes; skipped there until then.
-@pytest.mark.skipif(sys.version_info < (3, 10), reason="flaky on CPython 3.9: a second bar's 'started'")
 def test_ctrl_c_in_the_hybrids_search_with_free_knots_gives_a_motion_of_the_callers_problem():
     # "started" comes from inside the Harmony Search of the spline without free knots.
     code = STARTED_BAR + FREE_KNOT_SOLVE.replace('print("started", flush=True)\n', "").replace(
