@@ -625,6 +625,9 @@ if __name__ == "__main__":
 )
 
 
+# Slow (11-16 s), and what it checks is distributed's own recovery, not hstraj's pool code
+# (test_a_worker_killed_mid_batch_loses_nothing covers that on every Python).
+@pytest.mark.slow
 def test_dask_loses_nothing_when_a_worker_is_killed(tmp_path):
     # Dask re-runs the tasks of a lost worker on the others (600 of 600); hstraj relies on it.
     pytest.importorskip("distributed")
