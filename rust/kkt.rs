@@ -17,7 +17,8 @@
 //! interval (494 rows) to a 256 x 7 long path (18,233 rows, 107,261 entries). faer's
 //! supernodal LDL^T, whose dense kernels pay only on denser factors (faer's own rule: above
 //! 40 flops per entry), measured 2.8 times slower on the 128 x 6 long path (criterion, the
-//! `native long path` bench: 616 ms against 218 ms), so the simplicial one is kept.
+//! `native long path` bench with each factorization forced, a variant not kept: 616 ms
+//! against 218 ms), so the simplicial one is kept.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
