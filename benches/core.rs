@@ -2,7 +2,8 @@
 //! and in motion at its ends), a full
 //! 200,000-iteration search, the cost per iteration against problem size, and one native
 //! local solve of the free-knot formulation from each of the paper's continuation starts,
-//! and the long-path solve of two random walks.
+//! the long-path solve of two random walks, and one factorization of a long path's KKT
+//! matrix by the core's LDL^T and by faer's.
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use hstraj::paper::paper_problem;
@@ -146,5 +147,34 @@ fn long_path(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, candidate_evaluation, full_search, scaling, native_solve, long_path);
+/// One numeric factorization of the KKT matrix of the 256 x 7 long path at its start (the
+/// Hessian of the objective alone, unit bound terms), by the core's LDL^T (`kkt`) and by
+/// faer's simplicial one, which it replaces and must match to the bit.
+fn kkt_factor(c: &mut Criterion) {
+    use hstraj::interior::{Analysis, Nlp};
+    use hstraj::simultaneous::{BoundedNlp, SimultaneousNlp};
+    let problem = walk_problem(256, 7);
+    let simultaneous = SimultaneousNlp::new(&problem);
+    let nlp = BoundedNlp { nlp: &simultaneous, interval_floor: 0.0, scale: vec![1.0; simultaneous.n_variables()] };
+    let ones = vec![1.0; problem.n_intervals()];
+    let scale = Evaluator::new(&problem).score(&problem, &ones, &[]).scale;
+    let z: Vec<f64> = ones.iter().map(|h| h * scale).collect();
+    let x = simultaneous.start(&z).unwrap();
+    let (n, m) = (nlp.n_variables(), nlp.n_constraints());
+    let mut hessian = vec![0.0; nlp.hessian_structure().0.len()];
+    nlp.hessian_values(&x, 1.0, &vec![0.0; m], &mut hessian);
+    let mut jacobian = vec![0.0; nlp.jacobian_structure().0.len()];
+    nlp.jacobian_values(&x, &mut jacobian);
+    let mut values = hessian;
+    values.extend(jacobian);
+    values.extend((0..n + m).map(|i| if i < n { 1.0 } else { -1.0 }));
+    let mut factor = Analysis::new(&nlp).unwrap().kkt().clone();
+    let mut group = c.benchmark_group("kkt factor");
+    group.sample_size(20);
+    group.bench_function("256 x 7 long path, core", |b| b.iter(|| factor.factor(black_box(&values))));
+    group.bench_function("256 x 7 long path, faer", |b| b.iter(|| factor.factor_with_faer(black_box(&values))));
+    group.finish();
+}
+
+criterion_group!(benches, candidate_evaluation, full_search, scaling, native_solve, long_path, kkt_factor);
 criterion_main!(benches);

@@ -35,6 +35,17 @@ impl<const D: usize> Hyper<D> {
         out
     }
 
+    /// `self.hessian += c * other.hessian` (the lower triangle; the value and gradient are left
+    /// alone): a multiplier-weighted sum of Hessians, each entry `c * h` added in turn.
+    #[inline(always)]
+    pub fn add_hessian_times(&mut self, c: f64, other: &Hyper<D>) {
+        for i in 0..D {
+            for j in 0..=i {
+                self.hessian[i][j] += c * other.hessian[i][j];
+            }
+        }
+    }
+
     /// `g(self)` from `g`, `g'` and `g''` at `self.value`.
     #[inline(always)]
     fn chain(self, g: f64, dg: f64, ddg: f64) -> Hyper<D> {

@@ -218,6 +218,13 @@ impl Analysis {
         Some(Analysis { n, m, n_entries: entries.len(), kkt })
     }
 
+    /// The ordered and analysed KKT pattern: its input entries are the Hessian's (the NLP's
+    /// `hessian_structure`, transposed into the upper triangle), the Jacobian's, then one
+    /// per diagonal entry of the `n + m` rows.
+    pub fn kkt(&self) -> &KktFactor {
+        &self.kkt
+    }
+
     /// Whether `nlp` has the sizes this analysis was made for (the structure itself is the
     /// caller's promise: `solve_analysed`).
     fn fits(&self, nlp: &impl Nlp, n_jacobian: usize, n_hessian: usize) -> bool {

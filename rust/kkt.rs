@@ -1,14 +1,16 @@
 //! The sparse symmetric indefinite factorization of the interior-point method's Newton
-//! (KKT) matrices: faer's approximate minimum degree ordering, computed once per sparsity
-//! pattern, and its simplicial LDL^T, with the inertia read off the pivots' signs.
+//! (KKT) matrices: faer's approximate minimum degree ordering and symbolic analysis,
+//! computed once per sparsity pattern, then an up-looking LDL^T (faer's simplicial one,
+//! operation for operation, with each row's pattern kept from the analysis), with the
+//! inertia read off the pivots' signs, and faer's triangular solves.
 //!
 //! The matrix is `[[H, J^T], [J, -D]]` with `H` (the primal block) to be positive definite
-//! on the null space of `J` and `D` positive: its inertia must then be `(n, m, 0)`. faer's
-//! dynamic regularization is told the expected sign of every pivot; a pivot of the wrong
-//! sign (or too small) is counted, and a count above zero means the inertia is wrong, so the
-//! caller regularizes `H` further and factors again (IPOPT's inertia correction, without a
-//! pivoting solver: with the primal regularization large enough the matrix is
-//! quasi-definite, which LDL^T factors stably in any symmetric order).
+//! on the null space of `J` and `D` positive: its inertia must then be `(n, m, 0)`. Every
+//! pivot has an expected sign; a pivot of the wrong sign (or zero) is counted, and a count
+//! above zero means the inertia is wrong, so the caller regularizes `H` further and factors
+//! again (IPOPT's inertia correction, without a pivoting solver: with the primal
+//! regularization large enough the matrix is quasi-definite, which LDL^T factors stably in
+//! any symmetric order).
 //!
 //! For the simultaneous formulation AMD finds the structure the issue asks a solver to
 //! exploit: every joint's variables are a banded chain in time, coupled to the other joints
@@ -18,7 +20,13 @@
 //! supernodal LDL^T, whose dense kernels pay only on denser factors (faer's own rule: above
 //! 40 flops per entry), measured 2.8 times slower on the 128 x 6 long path (criterion, the
 //! `native long path` bench with each factorization forced, a variant not kept: 616 ms
-//! against 218 ms), so the simplicial one is kept.
+//! against 218 ms), so the simplicial one is kept. Its numeric factorization finds each
+//! row's pattern again by walking the elimination tree; with the patterns kept (`reach`)
+//! the same factor costs 124 K -> 70 K instructions a factorization at 494 rows and 14.0 M
+//! -> 10.6 M at 18,233 (callgrind, values gathered included), 2.70 -> 1.55 ms in the `kkt
+//! factor` bench (criterion medians, side by side). `factor_with_faer` stays as the
+//! reference, tested to the bit. An inner loop without bounds checks saved 2% of a long
+//! path's instructions more: not worth `unsafe`.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
@@ -40,6 +48,11 @@ pub struct KktFactor {
     perm: Vec<usize>,
     signs: Vec<i8>,
     symbolic: simplicial::SymbolicSimplicialCholesky<usize>,
+    /// Row `k` of L, as the numeric factorization visits it: the columns `j` of its
+    /// off-diagonal entries, in faer's order (`row_pattern`), and where each entry goes in
+    /// `l_values`; row `k` is `reach[reach_ptr[k]..reach_ptr[k + 1]]`.
+    reach_ptr: Vec<usize>,
+    reach: Vec<(usize, usize)>,
     values: Vec<f64>,
     l_values: Vec<f64>,
     stack: MemBuffer,
@@ -59,6 +72,8 @@ impl Clone for KktFactor {
             perm: self.perm.clone(),
             signs: self.signs.clone(),
             symbolic: self.symbolic.clone(),
+            reach_ptr: self.reach_ptr.clone(),
+            reach: self.reach.clone(),
             values: self.values.clone(),
             l_values: self.l_values.clone(),
             stack: MemBuffer::new(simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(self.n)),
@@ -113,6 +128,7 @@ impl KktFactor {
         )
         .ok()?;
         let signs = perm.iter().map(|&old| if old < positive { 1 } else { -1 }).collect();
+        let (reach_ptr, reach) = row_pattern(n, &col_ptr, &row_idx, &etree, symbolic.col_ptr());
         let l_values = vec![0.0; symbolic.len_val()];
         let stack = MemBuffer::new(simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(n));
         let solve_stack = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1));
@@ -125,6 +141,8 @@ impl KktFactor {
             perm,
             signs,
             symbolic,
+            reach_ptr,
+            reach,
             l_values,
             stack,
             solve_stack,
@@ -140,11 +158,20 @@ impl KktFactor {
     /// Factors the matrix whose input entries have values `values` (in the order given to
     /// `new`; duplicates summed).
     pub fn factor(&mut self, values: &[f64]) -> Inertia {
-        self.values.fill(0.0);
-        for (&p, &v) in self.position.iter().zip(values) {
-            self.values[p] += v;
+        if !self.gather(values) {
+            return Inertia::Wrong(self.n);
         }
-        if self.values.iter().any(|v| !v.is_finite()) {
+        match self.factor_numeric() {
+            Some(0) => Inertia::Correct,
+            Some(count) => Inertia::Wrong(count),
+            None => Inertia::Wrong(self.n),
+        }
+    }
+
+    /// As `factor`, by faer's own numeric factorization: the reference `factor` is tested
+    /// and measured against (the same L to the bit: this module's tests; the `kkt factor` bench).
+    pub fn factor_with_faer(&mut self, values: &[f64]) -> Inertia {
+        if !self.gather(values) {
             return Inertia::Wrong(self.n);
         }
         let matrix = SparseColMatRef::new(
@@ -171,7 +198,66 @@ impl KktFactor {
         }
     }
 
-    /// Solves with the last factorization, in place.
+    /// The factor's values (each column's pivot first, then its entries below the diagonal,
+    /// in faer's layout), for comparing two factorizations.
+    pub fn factor_values(&self) -> &[f64] {
+        &self.l_values
+    }
+
+    /// The input values summed into the permuted upper triangle; false where one is not finite.
+    fn gather(&mut self, values: &[f64]) -> bool {
+        self.values.fill(0.0);
+        for (&p, &v) in self.position.iter().zip(values) {
+            self.values[p] += v;
+        }
+        self.values.iter().all(|v| v.is_finite())
+    }
+
+    /// The up-looking LDL^T of faer's simplicial factorization (Davis's LDL), operation for
+    /// operation, so that L is the same to the bit, with each row's pattern read from
+    /// `reach` instead of found again by walking the elimination tree (the module's note).
+    /// The number of pivots of the wrong sign (as faer's dynamic regularization with
+    /// `epsilon` 0 counts them), or `None` at a zero or non-finite pivot.
+    fn factor_numeric(&mut self) -> Option<usize> {
+        let l_col_ptr = self.symbolic.col_ptr();
+        let l_row_idx = self.symbolic.row_idx();
+        let l = &mut self.l_values;
+        let x = &mut self.work;
+        x.fill(0.0);
+        let mut wrong = 0usize;
+        for k in 0..self.n {
+            let column = self.col_ptr[k]..self.col_ptr[k + 1];
+            for (&i, &value) in self.row_idx[column.clone()].iter().zip(&self.values[column]) {
+                x[i] += value;
+            }
+            let mut d = x[k];
+            x[k] = 0.0;
+            for &(j, slot) in &self.reach[self.reach_ptr[k]..self.reach_ptr[k + 1]] {
+                let j_start = l_col_ptr[j];
+                let xj = x[j];
+                x[j] = 0.0;
+                let lkj = xj * (1.0 / l[j_start]);
+                for (&i, &lij) in l_row_idx[j_start + 1..slot].iter().zip(&l[j_start + 1..slot]) {
+                    x[i] -= lij * xj;
+                }
+                d -= lkj * xj;
+                l[slot] = lkj;
+            }
+            if (self.signs[k] > 0 && d <= 0.0) || (self.signs[k] < 0 && d >= 0.0) {
+                // faer's replacement pivot (`delta` 1, with the expected sign).
+                d = f64::from(self.signs[k]);
+                wrong += 1;
+            }
+            if !d.is_finite() {
+                return None;
+            }
+            l[l_col_ptr[k]] = d;
+        }
+        Some(wrong)
+    }
+
+    /// Solves with the last factorization, in place (faer's triangular solves: a solve of
+    /// our own, written as `factor_numeric` is, took 12% more instructions).
     pub fn solve(&mut self, rhs: &mut [f64]) {
         for (new, &old) in self.perm.iter().enumerate() {
             self.work[new] = rhs[old];
@@ -187,6 +273,53 @@ impl KktFactor {
             rhs[old] = self.work[new];
         }
     }
+}
+
+/// Each row of L's off-diagonal pattern as faer's numeric factorization visits it (its
+/// `ereach`: from every entry of the row in the upper triangle `col_ptr`/`row_idx`, the
+/// path up the elimination tree `etree` to the first node already seen; the paths found
+/// later come first), with the slot in L's values (`l_col_ptr`'s layout: a column's pivot,
+/// then its entries in the order of their rows) each entry takes.
+fn row_pattern(
+    n: usize,
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    etree: &[isize],
+    l_col_ptr: &[usize],
+) -> (Vec<usize>, Vec<(usize, usize)>) {
+    let mut visited = vec![usize::MAX; n];
+    let mut next_slot: Vec<usize> = l_col_ptr[..n].to_vec();
+    let mut reach_ptr = Vec::with_capacity(n + 1);
+    let mut reach = Vec::with_capacity(l_col_ptr[n] - n);
+    let (mut row, mut path) = (Vec::new(), Vec::new());
+    reach_ptr.push(0);
+    for k in 0..n {
+        visited[k] = k;
+        row.clear();
+        for &start in &row_idx[col_ptr[k]..col_ptr[k + 1]] {
+            if start >= k {
+                continue;
+            }
+            path.clear();
+            let mut i = start;
+            while visited[i] != k {
+                path.push(i);
+                visited[i] = k;
+                // A node of row k's pattern has a parent (k at the latest); a root ends
+                // the path all the same.
+                let Ok(parent) = usize::try_from(etree[i]) else { break };
+                i = parent;
+            }
+            // The later path goes in front (faer's stack fills from its top).
+            row.splice(0..0, path.iter().copied());
+        }
+        for &j in &row {
+            next_slot[j] += 1;
+            reach.push((j, next_slot[j]));
+        }
+        reach_ptr.push(reach.len());
+    }
+    (reach_ptr, reach)
 }
 
 /// Upper-triangle CSC (sorted rows, duplicates merged) of `(row, col)` entries, and the
@@ -254,6 +387,89 @@ mod tests {
         }
         // The primal block indefinite: the inertia is wrong.
         assert!(matches!(factor.factor(&[-1.0, 1.0, 3.0, 1.0, -1.0, -1.0]), Inertia::Wrong(_)));
+    }
+
+    /// A fixed pseudo-random sequence (an LCG) in `[0, bound)`.
+    fn lcg(seed: u64) -> impl FnMut(usize) -> usize {
+        let mut state = seed;
+        move |bound: usize| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 33) as usize) % bound
+        }
+    }
+
+    #[test]
+    fn the_factor_is_faers_to_the_bit_and_solves_random_saddle_point_systems() {
+        for seed in 0..40u64 {
+            let mut next = lcg(seed);
+            let (n_primal, n_dual) = (5 + next(60), 1 + next(40));
+            let n = n_primal + n_dual;
+            // A sparse symmetric pattern with a full diagonal, some entries repeated.
+            let mut entries: Vec<(usize, usize)> = (0..n).map(|i| (i, i)).collect();
+            for _ in 0..3 * n {
+                let (a, b) = (next(n), next(n));
+                entries.push((a.min(b), a.max(b)));
+            }
+            let mut factor = KktFactor::new(n, &entries, n_primal).unwrap();
+            let mut reference = factor.clone();
+            for trial in 0..3 {
+                // Diagonals large with the expected signs, or (trial 2) a few of them not.
+                let values: Vec<f64> = entries
+                    .iter()
+                    .map(|&(r, c)| {
+                        let v = next(2001) as f64 / 1000.0 - 1.0;
+                        if r != c {
+                            v
+                        } else if trial == 2 && next(4) == 0 {
+                            -v
+                        } else if r < n_primal {
+                            3.0 + v
+                        } else {
+                            -3.0 - v
+                        }
+                    })
+                    .collect();
+                let (ours, faers) = (factor.factor(&values), reference.factor_with_faer(&values));
+                assert_eq!(ours, faers, "seed {seed} trial {trial}");
+                if ours != Inertia::Correct {
+                    continue;
+                }
+                let (a, b) = (factor.factor_values(), reference.factor_values());
+                assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()), "seed {seed}: L differs");
+                let rhs: Vec<f64> = (0..n).map(|_| next(1000) as f64 / 100.0 - 5.0).collect();
+                // The factor solves the system (to rounding).
+                let mut x = rhs.clone();
+                factor.solve(&mut x);
+                let mut residual = rhs.clone();
+                for (&(r, c), &v) in entries.iter().zip(&values) {
+                    residual[r] -= v * x[c];
+                    if r != c {
+                        residual[c] -= v * x[r];
+                    }
+                }
+                let scale = 1.0 + x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                assert!(residual.iter().all(|r| r.abs() < 1e-8 * scale), "seed {seed}: residual {residual:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn each_rows_pattern_lands_on_its_own_row_of_l() {
+        let mut next = lcg(7);
+        let n = 80;
+        let mut entries: Vec<(usize, usize)> = (0..n).map(|i| (i, i)).collect();
+        for _ in 0..200 {
+            let (a, b) = (next(n), next(n));
+            entries.push((a.min(b), a.max(b)));
+        }
+        let factor = KktFactor::new(n, &entries, n).unwrap();
+        let rows = factor.symbolic.row_idx();
+        for k in 0..n {
+            for &(j, slot) in &factor.reach[factor.reach_ptr[k]..factor.reach_ptr[k + 1]] {
+                assert!(j < k && rows[slot] == k, "row {k}: column {j}'s slot {slot} holds row {}", rows[slot]);
+            }
+        }
+        assert_eq!(factor.reach.len(), factor.factor_entries() - n);
     }
 
     #[test]

@@ -71,6 +71,36 @@ macro_rules! by_local_size {
     };
 }
 
+/// Where `element_outputs` puts an element's constraint values: kept one by one (the
+/// values, the Jacobian, the structure), or summed at once with their multipliers into the
+/// element's share of the Lagrangian (the Hessian): that spares each element's Hessian pass
+/// an array of `MAX_OUT` second-order values to clear and fill (half the Hessian's
+/// instructions went to clearing them: 62 M of 128 M in three solves of the paper's problem
+/// at one free knot, callgrind).
+trait Outputs<T> {
+    fn put(&mut self, output: usize, value: T);
+}
+
+impl<T, const N: usize> Outputs<T> for [T; N] {
+    #[inline(always)]
+    fn put(&mut self, output: usize, value: T) {
+        self[output] = value;
+    }
+}
+
+/// The sum of an element's outputs' Hessians weighted by their multipliers.
+struct Lagrangian<'a, const D: usize> {
+    multipliers: &'a [f64],
+    sum: Hyper<D>,
+}
+
+impl<const D: usize> Outputs<Hyper<D>> for Lagrangian<'_, D> {
+    #[inline(always)]
+    fn put(&mut self, output: usize, value: Hyper<D>) {
+        self.sum.add_hessian_times(self.multipliers[output], &value);
+    }
+}
+
 /// Where a knot's position comes from, in an element's local variables.
 #[derive(Debug, Clone, Copy)]
 enum Position {
@@ -525,20 +555,18 @@ impl SimultaneousNlp {
         for (p, &g) in element.vars.iter().enumerate() {
             local[p] = Hyper::variable(x[g], p);
         }
-        let mut out = [Hyper::<D>::from(0.0); MAX_OUT];
-        let objective = self.element_outputs(element, &local[..element.vars.len()], &mut out);
+        let mut lagrangian =
+            Lagrangian { multipliers: &lambda[element.row..element.row + element.n_out], sum: Hyper::from(0.0) };
+        let objective = self.element_outputs(element, &local[..element.vars.len()], &mut lagrangian);
+        lagrangian.sum.add_hessian_times(objective_weight, &objective);
         for &(p, r, slot) in &element.hessian {
-            let mut sum = objective_weight * objective.second(p, r);
-            for (o, value) in out.iter().enumerate().take(element.n_out) {
-                sum += lambda[element.row + o] * value.second(p, r);
-            }
-            values[slot] += sum;
+            values[slot] += lagrangian.sum.second(p, r);
         }
     }
 
     /// The element's constraint outputs into `out`, and its share of the objective (before
     /// the unit; only intervals with a jerk weight have one).
-    fn element_outputs<T: Real>(&self, e: &Element, x: &[T], out: &mut [T]) -> T {
+    fn element_outputs<T: Real, O: Outputs<T>>(&self, e: &Element, x: &[T], out: &mut O) -> T {
         let j = e.joint;
         let q = |slot: usize| -> T {
             match e.q[slot] {
@@ -570,7 +598,7 @@ impl SimultaneousNlp {
                 let (al, am, ar) = (acc(0), acc(1), acc(2));
                 let residual =
                     hl * al + (hl + hr).scale(2.0) * am + hr * ar - ((qr - qm) / hr - (qm - ql) / hl).scale(6.0);
-                out[0] = residual.div_const(self.problem.max_acceleration()[j]);
+                out.put(0, residual.div_const(self.problem.max_acceleration()[j]));
                 zero
             }
             Kind::Interval => {
@@ -578,16 +606,16 @@ impl SimultaneousNlp {
                 let (q0, q1, a0, a1) = (q(0), q(1), acc(0), acc(1));
                 let vc = self.problem.max_velocity()[j];
                 let v0 = (q1 - q0) / h - (h * (a0.scale(2.0) + a1)).div_const(6.0);
-                out[0] = v0.div_const(vc);
-                out[1] = (a1 - a0) / h.scale(self.problem.max_jerk()[j]);
+                out.put(0, v0.div_const(vc));
+                out.put(1, (a1 - a0) / h.scale(self.problem.max_jerk()[j]));
                 for (side, sign) in [(0usize, 1.0), (1, -1.0)] {
                     let lam = x[e.aux[side]];
                     let c0 = (-v0.scale(sign).div_const(vc)).shift(1.0);
                     let c1 = -(a0.scale(sign) * h).div_const(vc);
                     let c2 = -((a1 - a0).scale(sign) * h).div_const(2.0 * vc);
                     let d = c1 - lam;
-                    out[2 + 2 * side] = c0.scale(4.0) * (c2 + lam) - d * d;
-                    out[3 + 2 * side] = c2 + lam;
+                    out.put(2 + 2 * side, c0.scale(4.0) * (c2 + lam) - d * d);
+                    out.put(3 + 2 * side, c2 + lam);
                 }
                 let o = self.problem.objective();
                 if o.is_minimum_time() {
@@ -627,11 +655,11 @@ impl SimultaneousNlp {
                 let alpha0 = p1 + p0 - b1.scale(2.0);
                 let alpha2 = p3 + b2;
                 let alpha1 = (p2 + b1.scale(2.0) - b2).div_const(2.0);
-                out[0] = p0;
-                out[1] = p0 * b2 - b1 * b1;
-                out[2] = alpha0;
-                out[3] = alpha2;
-                out[4] = alpha0 * alpha2 - alpha1 * alpha1;
+                out.put(0, p0);
+                out.put(1, p0 * b2 - b1 * b1);
+                out.put(2, alpha0);
+                out.put(3, alpha2);
+                out.put(4, alpha0 * alpha2 - alpha1 * alpha1);
                 zero
             }
         }
