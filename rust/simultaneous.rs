@@ -101,6 +101,46 @@ impl<const D: usize> Outputs<Hyper<D>> for Lagrangian<'_, D> {
     }
 }
 
+/// The Hessian pass's local variables of every size, made once per pass: a variable's
+/// gradient (a unit vector) and Hessian (zero) are the same in every element, so each
+/// element sets only their values (clearing `D` second-order values per element was 35 M of
+/// the Hessian's 90 M instructions in three solves of the paper's problem at one free knot,
+/// callgrind).
+struct HyperVariables {
+    d4: [Hyper<4>; 4],
+    d5: [Hyper<5>; 5],
+    d6: [Hyper<6>; 6],
+    d7: [Hyper<7>; 7],
+    d8: [Hyper<8>; 8],
+    d9: [Hyper<9>; 9],
+}
+
+impl HyperVariables {
+    fn new() -> HyperVariables {
+        fn unit<const D: usize>() -> [Hyper<D>; D] {
+            std::array::from_fn(|p| Hyper::variable(0.0, p))
+        }
+        HyperVariables { d4: unit(), d5: unit(), d6: unit(), d7: unit(), d8: unit(), d9: unit() }
+    }
+}
+
+/// `by_local_size`'s view of `HyperVariables`: the variables of size `D`.
+trait VariablesOf<const D: usize> {
+    fn of_size(&mut self) -> &mut [Hyper<D>; D];
+}
+
+macro_rules! variables_of {
+    ($($size:literal => $field:ident),*) => {
+        $(impl VariablesOf<$size> for HyperVariables {
+            #[inline(always)]
+            fn of_size(&mut self) -> &mut [Hyper<$size>; $size] {
+                &mut self.$field
+            }
+        })*
+    };
+}
+variables_of!(4 => d4, 5 => d5, 6 => d6, 7 => d7, 8 => d8, 9 => d9);
+
 /// Where a knot's position comes from, in an element's local variables.
 #[derive(Debug, Clone, Copy)]
 enum Position {
@@ -538,8 +578,12 @@ impl SimultaneousNlp {
     pub fn hessian_values(&self, x: &[f64], obj_factor: f64, lambda: &[f64], values: &mut [f64]) {
         values.fill(0.0);
         let objective_weight = obj_factor / self.objective_unit;
+        let mut variables = HyperVariables::new();
         for element in &self.elements {
-            by_local_size!(element.vars.len(), self.add_element_hessian(element, x, objective_weight, lambda, values));
+            by_local_size!(
+                element.vars.len(),
+                self.add_element_hessian(element, x, objective_weight, lambda, values, &mut variables)
+            );
         }
     }
 
@@ -550,10 +594,13 @@ impl SimultaneousNlp {
         objective_weight: f64,
         lambda: &[f64],
         values: &mut [f64],
-    ) {
-        let mut local = [Hyper::<D>::from(0.0); D];
+        variables: &mut HyperVariables,
+    ) where
+        HyperVariables: VariablesOf<D>,
+    {
+        let local = variables.of_size();
         for (p, &g) in element.vars.iter().enumerate() {
-            local[p] = Hyper::variable(x[g], p);
+            local[p].value = x[g];
         }
         let mut lagrangian =
             Lagrangian { multipliers: &lambda[element.row..element.row + element.n_out], sum: Hyper::from(0.0) };
