@@ -128,13 +128,13 @@ fn walk_problem(n_points: usize, n_joints: usize) -> Problem {
     Problem::new(&rows, n_joints, &cycled(&MAX_VELOCITY), &cycled(&MAX_ACCELERATION), &cycled(&MAX_JERK)).unwrap()
 }
 
-/// The long-path solve of the default (`_strategies.solve_long_path`: scaled variables, a
-/// tolerance of 1e-12, the filter's `theta_max_factor` 1e4) from equal intervals scaled to
-/// the limits, its analysis included.
+/// The long-path solve of the default (`_strategies.solve_long_path`: scaled variables,
+/// `native::long_path_options`) from equal intervals scaled to the limits, its analysis
+/// included.
 fn long_path(c: &mut Criterion) {
     let mut group = c.benchmark_group("native long path");
     group.sample_size(10);
-    let options = hstraj::interior::Options { tol: 1e-12, theta_max_factor: 1e4, ..native::default_options() };
+    let options = native::long_path_options();
     for (points, joints) in [(128, 6), (256, 7)] {
         let problem = walk_problem(points, joints);
         let ones = vec![1.0; problem.n_intervals()];

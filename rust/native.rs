@@ -30,6 +30,19 @@ pub fn default_options() -> Options {
     }
 }
 
+/// The long-path solve without free knots (the default's beyond
+/// `_solve.AUTO_HS_UP_TO` via-points, `_strategies.solve_long_path`, which reads these two
+/// values from here, as `benches/core.rs` does): in scaled variables, from the naive start.
+/// With a tolerance of 1e-10 the end point's total time is above the optimum by about
+/// 6e-12 per via-point (the last barrier parameter times the number of active limits:
+/// 1.6e-9 at 256 x 6); with 1e-12 below IPOPT's by 1e-11 to 1.4e-10 for two more
+/// iterations. IPOPT's `theta_max_fact` of 1e4 instead of the default's 10 lets the first
+/// steps from the feasible naive start go further: 31 iterations at 256 x 7 instead of 106,
+/// the same end points (BENCHMARKS.md, "Long paths on the native method").
+pub fn long_path_options() -> Options {
+    Options { tol: 1e-12, theta_max_factor: 1e4, ..default_options() }
+}
+
 /// The variables the interior-point method iterates on. Which local optimum a solve reaches
 /// depends on its path, and the two paths reach different ones (BENCHMARKS.md, "Native
 /// solver"): the free-knot portfolio runs both from every start.

@@ -11,6 +11,8 @@ __all__ = [
     "Evaluation",
     "FEASIBILITY_TOLERANCE",
     "HarmonyConfig",
+    "LONG_PATH_THETA_MAX_FACTOR",
+    "LONG_PATH_TOLERANCE",
     "PAPER_HS_10K",
     "PAPER_HS_200K",
     "PAPER_MAX_ACCELERATION",
@@ -28,6 +30,8 @@ __all__ = [
 
 __version__: str
 FEASIBILITY_TOLERANCE: float
+LONG_PATH_TOLERANCE: float
+LONG_PATH_THETA_MAX_FACTOR: float
 PAPER_WAYPOINTS: npt.NDArray[np.float64]
 PAPER_MAX_VELOCITY: npt.NDArray[np.float64]
 PAPER_MAX_ACCELERATION: npt.NDArray[np.float64]

@@ -13,7 +13,7 @@ from typing import Callable
 
 from . import _ipopt
 from ._continuation import continuation, insert_knots, interrupted_as, polished, solve_level
-from ._core import HarmonyConfig
+from ._core import LONG_PATH_THETA_MAX_FACTOR, LONG_PATH_TOLERANCE, HarmonyConfig
 from ._hs import InBackground, harmony_search
 from ._ipopt import solve_ipopt
 from ._native import NativeOptions, distinct_runs, solve_native
@@ -45,14 +45,11 @@ def ipopt_or_native():
 
 #: The default's local solve without free knots beyond `_solve.AUTO_HS_UP_TO` via-points:
 #: the native method in scaled variables (raw ones, from the naive start, reach the
-#: iteration cap at 256 via-points), with these options of the core. With its tolerance of
-#: 1e-10 the end point's total time is above the optimum by about 6e-12 per via-point (the
-#: last barrier parameter times the number of active limits: 1.6e-9 at 256 x 6), with 1e-12
-#: below IPOPT's by 1e-11 to 1.4e-10 for two more iterations. IPOPT's `theta_max_fact` of
-#: 1e4 instead of the core's 10 lets the first steps from the feasible naive start go
-#: further: 31 iterations at 256 x 7 instead of 106, the same end points (BENCHMARKS.md,
-#: "Long paths on the native method").
-LONG_PATH_OPTIONS = NativeOptions(variables=("scaled",), tolerance=1e-12, theta_max_factor=1e4)
+#: iteration cap at 256 via-points), with the core's long-path options (its tolerance and
+#: filter bound, `native::long_path_options`, which says why).
+LONG_PATH_OPTIONS = NativeOptions(
+    variables=("scaled",), tolerance=LONG_PATH_TOLERANCE, theta_max_factor=LONG_PATH_THETA_MAX_FACTOR
+)
 
 
 def solve_long_path(problem: Problem, x0) -> Run:

@@ -28,6 +28,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<trajectory::PySamples>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("FEASIBILITY_TOLERANCE", crate::evaluate::FEASIBILITY_TOLERANCE)?;
+    let long_path = crate::native::long_path_options();
+    m.add("LONG_PATH_TOLERANCE", long_path.tol)?;
+    m.add("LONG_PATH_THETA_MAX_FACTOR", long_path.theta_max_factor)?;
     // The paper's benchmark, served from the one copy in the core.
     let rows: Vec<f64> = paper::WAYPOINTS.iter().flatten().copied().collect();
     m.add("PAPER_WAYPOINTS", arrays::matrix(py, paper::WAYPOINTS.len(), paper::WAYPOINTS[0].len(), rows)?)?;
