@@ -291,31 +291,36 @@ fn row_pattern(
     let mut next_slot: Vec<usize> = l_col_ptr[..n].to_vec();
     let mut reach_ptr = Vec::with_capacity(n + 1);
     let mut reach = Vec::with_capacity(l_col_ptr[n] - n);
-    let (mut row, mut path) = (Vec::new(), Vec::new());
+    // Row k's paths, in the order found, and where each starts in `found`.
+    let (mut found, mut starts) = (Vec::new(), Vec::new());
     reach_ptr.push(0);
     for k in 0..n {
         visited[k] = k;
-        row.clear();
+        found.clear();
+        starts.clear();
         for &start in &row_idx[col_ptr[k]..col_ptr[k + 1]] {
             if start >= k {
                 continue;
             }
-            path.clear();
+            starts.push(found.len());
             let mut i = start;
             while visited[i] != k {
-                path.push(i);
+                found.push(i);
                 visited[i] = k;
                 // A node of row k's pattern has a parent (k at the latest); a root ends
                 // the path all the same.
                 let Ok(parent) = usize::try_from(etree[i]) else { break };
                 i = parent;
             }
-            // The later path goes in front (faer's stack fills from its top).
-            row.splice(0..0, path.iter().copied());
         }
-        for &j in &row {
-            next_slot[j] += 1;
-            reach.push((j, next_slot[j]));
+        // The later path goes in front (faer's stack fills from its top).
+        let mut end = found.len();
+        for &begin in starts.iter().rev() {
+            for &j in &found[begin..end] {
+                next_slot[j] += 1;
+                reach.push((j, next_slot[j]));
+            }
+            end = begin;
         }
         reach_ptr.push(reach.len());
     }
