@@ -74,9 +74,8 @@ macro_rules! by_local_size {
 /// Where `element_outputs` puts an element's constraint values: kept one by one (the
 /// values, the Jacobian, the structure), or summed at once with their multipliers into the
 /// element's share of the Lagrangian (the Hessian): that spares each element's Hessian pass
-/// an array of `MAX_OUT` second-order values to clear and fill (half the Hessian's
-/// instructions went to clearing them: 62 M of 128 M in three solves of the paper's problem
-/// at one free knot, callgrind).
+/// an array of `MAX_OUT` second-order values to clear, fill and read back (three solves of
+/// the paper's problem at one free knot, callgrind: the Hessian 128 M -> 90 M instructions).
 trait Outputs<T> {
     fn put(&mut self, output: usize, value: T);
 }
@@ -103,9 +102,9 @@ impl<const D: usize> Outputs<Hyper<D>> for Lagrangian<'_, D> {
 
 /// The Hessian pass's local variables of every size, made once per pass: a variable's
 /// gradient (a unit vector) and Hessian (zero) are the same in every element, so each
-/// element sets only their values (clearing `D` second-order values per element was 35 M of
-/// the Hessian's 90 M instructions in three solves of the paper's problem at one free knot,
-/// callgrind).
+/// element sets only their values (clearing `D` second-order values per element was most of
+/// the 35 M instructions of clearing left in the Hessian's 90 M in those three solves: the
+/// Hessian then 57 M).
 struct HyperVariables {
     d4: [Hyper<4>; 4],
     d5: [Hyper<5>; 5],

@@ -280,8 +280,10 @@ def _solve_all(
     stop = threading.Event()
     # A worker that dies breaks the whole pool, and every batch not finished gets
     # BrokenProcessPool. Those batches run again on a fresh pool; what a second pool loses
-    # runs batch by batch, each alone on its own, so that only a batch that kills its
-    # worker twice gets the error (a pool does not say which batch its dead worker ran).
+    # runs batch by batch on a pool of one worker, started again only after a batch broke
+    # it, so that only a batch that kills its worker twice gets the error (a pool does not
+    # say which batch its dead worker ran) and only such a batch costs a process's start
+    # (one pool per lost batch took 8-10 s in the worker-kill tests).
     lost = starts
     with contextlib.ExitStack() as stack:
         # Processes send their outcomes through files (`_solve_batch_to_file`), threads
@@ -296,9 +298,10 @@ def _solve_all(
                 return
             with _own_pool(method, min(workers, len(lost)), stop) as pool:
                 lost = _run_round(pool, lost, batches, options, done, raise_errors, keep_broken=False, **channel)
-        for start in lost:
+        while lost:
             with _own_pool(method, 1, stop) as pool:
-                _run_round(pool, [start], batches, options, done, raise_errors, **channel)
+                while lost and not _run_round(pool, [lost.pop(0)], batches, options, done, raise_errors, **channel):
+                    pass
 
 
 def _run_round(
@@ -314,7 +317,8 @@ def _run_round(
 ) -> List[int]:
     """The batches at `starts` on `pool`, each outcome recorded as it finishes (a failed task
     gives its error to each of its problems). Returns the batches lost to a broken process
-    pool, which are recorded as such only when `keep_broken`. `through` is set for the
+    pool, which are recorded as such (the error for each of their problems) only when
+    `keep_broken`. `through` is set for the
     package's own pools (`_own_pool`): the directory their workers write their outcomes to
     (`_solve_batch_to_file`); `stop`, for the package's own thread pools, the event that
     stops their searches (`_solve_batch_stoppable`). Left early, it cancels the tasks not
@@ -335,8 +339,8 @@ def _run_round(
             try:
                 outcomes = future.result() if through is None else _read_outcomes(future.result())
             except BrokenProcessPool as err:
+                lost.append(start)
                 if not keep_broken:
-                    lost.append(start)
                     continue
                 outcomes = [err] * len(batches[start])
             except Exception as err:  # noqa: BLE001 - the task itself failed (a worker lost, ...)
