@@ -128,6 +128,13 @@ fn walk_problem(n_points: usize, n_joints: usize) -> Problem {
     Problem::new(&rows, n_joints, &cycled(&MAX_VELOCITY), &cycled(&MAX_ACCELERATION), &cycled(&MAX_JERK)).unwrap()
 }
 
+/// Equal intervals scaled to the limits (the naive start of `Problem.naive_start`).
+fn equal_intervals(problem: &Problem) -> Vec<f64> {
+    let ones = vec![1.0; problem.n_intervals()];
+    let scale = Evaluator::new(problem).score(problem, &ones, &[]).scale;
+    ones.iter().map(|h| h * scale).collect()
+}
+
 /// The long-path solve of the default (`_strategies.solve_long_path`: scaled variables,
 /// `native::long_path_options`) from equal intervals scaled to the limits, its analysis
 /// included.
@@ -137,9 +144,7 @@ fn long_path(c: &mut Criterion) {
     let options = native::long_path_options();
     for (points, joints) in [(128, 6), (256, 7)] {
         let problem = walk_problem(points, joints);
-        let ones = vec![1.0; problem.n_intervals()];
-        let scale = Evaluator::new(&problem).score(&problem, &ones, &[]).scale;
-        let start: Vec<f64> = ones.iter().map(|h| h * scale).collect();
+        let start = equal_intervals(&problem);
         group.bench_function(format!("{points} x {joints}"), |b| {
             b.iter(|| native::solve(&problem, &start, &options, native::Variables::Scaled, &Control::default()))
         });
@@ -156,10 +161,7 @@ fn kkt_factor(c: &mut Criterion) {
     let problem = walk_problem(256, 7);
     let simultaneous = SimultaneousNlp::new(&problem);
     let nlp = BoundedNlp { nlp: &simultaneous, interval_floor: 0.0, scale: vec![1.0; simultaneous.n_variables()] };
-    let ones = vec![1.0; problem.n_intervals()];
-    let scale = Evaluator::new(&problem).score(&problem, &ones, &[]).scale;
-    let z: Vec<f64> = ones.iter().map(|h| h * scale).collect();
-    let x = simultaneous.start(&z).unwrap();
+    let x = simultaneous.start(&equal_intervals(&problem)).unwrap();
     let (n, m) = (nlp.n_variables(), nlp.n_constraints());
     let mut hessian = vec![0.0; nlp.hessian_structure().0.len()];
     nlp.hessian_values(&x, 1.0, &vec![0.0; m], &mut hessian);

@@ -481,11 +481,7 @@ mod tests {
     fn compress_orders_rows_within_columns_and_maps_every_entry_to_its_place() {
         let n = 40;
         // A fixed pseudo-random sequence (an LCG): entries in no order, with duplicates.
-        let mut state = 12345u64;
-        let mut next = |bound: usize| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((state >> 33) as usize) % bound
-        };
+        let mut next = lcg(12345);
         let entries: Vec<(usize, usize)> = (0..600)
             .map(|_| {
                 let (a, b) = (next(n), next(n));

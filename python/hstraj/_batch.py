@@ -318,10 +318,10 @@ def _run_round(
     """The batches at `starts` on `pool`, each outcome recorded as it finishes (a failed task
     gives its error to each of its problems). Returns the batches lost to a broken process
     pool, which are recorded as such (the error for each of their problems) only when
-    `keep_broken`. `through` is set for the
-    package's own pools (`_own_pool`): the directory their workers write their outcomes to
-    (`_solve_batch_to_file`); `stop`, for the package's own thread pools, the event that
-    stops their searches (`_solve_batch_stoppable`). Left early, it cancels the tasks not
+    `keep_broken`. `through` is set for the package's own pools (`_own_pool`): the
+    directory their workers write their outcomes to (`_solve_batch_to_file`); `stop`, for
+    the package's own thread pools, the event that stops their searches
+    (`_solve_batch_stoppable`). Left early, it cancels the tasks not
     started, unless the pool is its own (`_own_pool` then terminates it: a cancelled task of
     a pool that breaks made Python 3.11's pool print InvalidStateError)."""
     owned = through is not None or stop is not None
