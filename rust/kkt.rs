@@ -6,9 +6,9 @@
 //!
 //! The matrix is `[[H, J^T], [J, -D]]` with `H` (the primal block) to be positive definite
 //! on the null space of `J` and `D` positive: its inertia must then be `(n, m, 0)`. Every
-//! pivot has an expected sign; a pivot of the wrong sign (or zero) is counted, and a count
-//! above zero means the inertia is wrong, so the caller regularizes `H` further and factors
-//! again (IPOPT's inertia correction, without a pivoting solver: with the primal
+//! pivot has an expected sign; one pivot of the wrong sign (or zero) means the inertia is
+//! wrong, so the factorization stops there and the caller regularizes `H` further and
+//! factors again (IPOPT's inertia correction, without a pivoting solver: with the primal
 //! regularization large enough the matrix is quasi-definite, which LDL^T factors stably in
 //! any symmetric order).
 //!
@@ -88,8 +88,8 @@ impl Clone for KktFactor {
 pub enum Inertia {
     /// `n_positive` pivots positive and the rest negative, as asked.
     Correct,
-    /// This many pivots had the wrong sign or were too small.
-    Wrong(usize),
+    /// A pivot had the wrong sign or was zero (or a value was not finite).
+    Wrong,
 }
 
 impl KktFactor {
@@ -158,13 +158,10 @@ impl KktFactor {
     /// Factors the matrix whose input entries have values `values` (in the order given to
     /// `new`; duplicates summed).
     pub fn factor(&mut self, values: &[f64]) -> Inertia {
-        if !self.gather(values) {
-            return Inertia::Wrong(self.n);
-        }
-        match self.factor_numeric() {
-            Some(0) => Inertia::Correct,
-            Some(count) => Inertia::Wrong(count),
-            None => Inertia::Wrong(self.n),
+        if self.gather(values) && self.factor_numeric() {
+            Inertia::Correct
+        } else {
+            Inertia::Wrong
         }
     }
 
@@ -172,7 +169,7 @@ impl KktFactor {
     /// and measured against (the same L to the bit: this module's tests; the `kkt factor` bench).
     pub fn factor_with_faer(&mut self, values: &[f64]) -> Inertia {
         if !self.gather(values) {
-            return Inertia::Wrong(self.n);
+            return Inertia::Wrong;
         }
         let matrix = SparseColMatRef::new(
             SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.col_ptr, None, &self.row_idx),
@@ -193,8 +190,7 @@ impl KktFactor {
             MemStack::new(&mut self.stack),
         ) {
             Ok(info) if info.dynamic_regularization_count == 0 => Inertia::Correct,
-            Ok(info) => Inertia::Wrong(info.dynamic_regularization_count),
-            Err(_) => Inertia::Wrong(self.n),
+            Ok(_) | Err(_) => Inertia::Wrong,
         }
     }
 
@@ -216,15 +212,16 @@ impl KktFactor {
     /// The up-looking LDL^T of faer's simplicial factorization (Davis's LDL), operation for
     /// operation, so that L is the same to the bit, with each row's pattern read from
     /// `reach` instead of found again by walking the elimination tree (the module's note).
-    /// The number of pivots of the wrong sign (as faer's dynamic regularization with
-    /// `epsilon` 0 counts them), or `None` at a zero or non-finite pivot.
-    fn factor_numeric(&mut self) -> Option<usize> {
+    /// Whether every pivot has its expected sign (as faer's dynamic regularization with
+    /// `epsilon` 0 checks them) and is finite. It stops at the first that is not: the
+    /// factorization is then discarded, and the inertia-correction retries are more than
+    /// half of all factorizations (2.4 an iteration on the paper's problem).
+    fn factor_numeric(&mut self) -> bool {
         let l_col_ptr = self.symbolic.col_ptr();
         let l_row_idx = self.symbolic.row_idx();
         let l = &mut self.l_values;
         let x = &mut self.work;
         x.fill(0.0);
-        let mut wrong = 0usize;
         for k in 0..self.n {
             let column = self.col_ptr[k]..self.col_ptr[k + 1];
             for (&i, &value) in self.row_idx[column.clone()].iter().zip(&self.values[column]) {
@@ -243,17 +240,13 @@ impl KktFactor {
                 d -= lkj * xj;
                 l[slot] = lkj;
             }
-            if (self.signs[k] > 0 && d <= 0.0) || (self.signs[k] < 0 && d >= 0.0) {
-                // faer's replacement pivot (`delta` 1, with the expected sign).
-                d = f64::from(self.signs[k]);
-                wrong += 1;
-            }
-            if !d.is_finite() {
-                return None;
+            let expected = if self.signs[k] > 0 { d > 0.0 } else { d < 0.0 };
+            if !expected || !d.is_finite() {
+                return false;
             }
             l[l_col_ptr[k]] = d;
         }
-        Some(wrong)
+        true
     }
 
     /// Solves with the last factorization, in place (faer's triangular solves: a solve of
@@ -391,7 +384,7 @@ mod tests {
             assert!((got - want).abs() < 1e-12);
         }
         // The primal block indefinite: the inertia is wrong.
-        assert!(matches!(factor.factor(&[-1.0, 1.0, 3.0, 1.0, -1.0, -1.0]), Inertia::Wrong(_)));
+        assert!(matches!(factor.factor(&[-1.0, 1.0, 3.0, 1.0, -1.0, -1.0]), Inertia::Wrong));
     }
 
     /// A fixed pseudo-random sequence (an LCG) in `[0, bound)`.
