@@ -16,8 +16,8 @@ def test_the_default_chooses_by_free_knots_search_settings_and_size():
     small, long = random_problem(1, 2, _solve.AUTO_HS_UP_TO), random_problem(2, 2, _solve.AUTO_HS_UP_TO + 1)
     assert _solve.choose(small, wants_search=False) == "portfolio"
     assert _solve.choose(long, wants_search=False) == "long path"
-    assert _solve.choose(small.with_free_knots(1), wants_search=False) == "hybrid"
-    assert _solve.choose(long.with_free_knots(1), wants_search=False) == "hybrid"
+    assert _solve.choose(small.with_free_knots(1), wants_search=False) == "free knots"
+    assert _solve.choose(long.with_free_knots(1), wants_search=False) == "free knots"
     assert _solve.choose(long, wants_search=True) == "hybrid"
 
 

@@ -10,7 +10,7 @@ import pytest
 
 import hstraj
 from helpers import assert_respects_limits_densely
-from hstraj import _continuation
+from hstraj import _continuation, _strategies
 from hstraj._continuation import INSERTIONS, insert_knots
 
 #: Reference optima of the paper's problem with e free knots per via-interval (problem.md).
@@ -30,6 +30,9 @@ def paper_free():
 def test_the_default_method_reaches_the_reference_optimum(paper_free, e):
     r = paper_free[e]
     assert r.method == "hybrid" and r.success
+    # The chain starts from the default's own solve of the spline without free knots (its
+    # short search and SLSQP), not from a 200,000-iteration search.
+    assert r.settings["iterations"] == _strategies.AUTO_HS_ITERATIONS
     assert r.total_time == pytest.approx(REFERENCE[e], rel=1e-6)
     assert_feasible_densely(r)
     # The continuation's record: every level no slower than the one before.

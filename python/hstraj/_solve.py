@@ -38,9 +38,10 @@ from ._validate import as_flag, as_time_limit
 #: (`_strategies.AUTO_HS_ITERATIONS`) polished by SLSQP; beyond, the native method from the
 #: naive start (`_strategies.solve_long_path`: the same optima as SLSQP to 3e-12 and IPOPT's
 #: or below, 2-8x faster than SLSQP from 17 to 40 via-points and 5-6x faster than IPOPT from
-#: 48 to 256). With free knots, or with Harmony Search settings given, "hybrid", whose polish
-#: is the same local solve (SLSQP, or the long-path solve beyond). One threshold for both,
-#: the strategies' (`_strategies.SLSQP_UP_TO`).
+#: 48 to 256). With Harmony Search settings given, "hybrid", whose polish is the same local
+#: solve (SLSQP, or the long-path solve beyond). One threshold for both, the strategies'
+#: (`_strategies.SLSQP_UP_TO`). With free knots, the continuation from this default's solve
+#: of the spline without them (`_free_knots`).
 AUTO_HS_UP_TO = SLSQP_UP_TO
 
 #: The keywords of a Harmony Search (`SearchOptions.KEYWORDS`): the CLI's problem files
@@ -81,21 +82,24 @@ def _auto_alone(problem: Problem, options: SearchOptions) -> Run:
         return solve_long_path(problem, problem.naive_start())
     if chosen == "portfolio":
         return auto_small(problem)
-    if problem.n_free and not problem.at_rest and not options.given:
-        return _free_knots_in_motion(problem, options)
+    if chosen == "free knots":
+        return _free_knots(problem, options)
     return _hybrid(problem, options)
 
 
-def _free_knots_in_motion(problem: Problem, options: SearchOptions) -> Run:
-    """The default with free knots for a motion that does not start and end at rest: the
-    continuation from the default's own solve of the spline without free knots. In motion
-    Harmony Search has no closed-form time scaling (a candidate costs about 12 times as
-    much), and the 200,000 iterations of "hybrid"'s search took 0.9-4.8 s where the default
-    without free knots took 0.06-0.24 s, to the same optimum of that spline or a shorter one.
-    The continuations from the two ended at the same motions to 4e-10 on nine of those ten,
-    shorter on one; on twelve more the chain from this base was shorter on six and longer on
-    two (0.30% at most; BENCHMARKS.md, "The free-knot default in motion" and "Random starts
-    beyond two free knots")."""
+def _free_knots(problem: Problem, options: SearchOptions) -> Run:
+    """The default with free knots: the continuation from the default's own solve of the
+    spline without free knots, not from "hybrid"'s 200,000-iteration search. At rest the two
+    bases ended at the same optima of every benchmark problem (the paper's at e = 1 to 4 and
+    the 18 random ones, to 4.5e-14; the paper's with position limits 1, 2 and 5 degrees
+    outside the via-points at e = 1 and 2, to the microsecond), and on the paper's spline
+    "hybrid" took 87 ms, the default 18 ms (BENCHMARKS.md, "Session 16"). In motion Harmony
+    Search has no closed-form time scaling (a candidate costs about 12 times as much), and
+    the search took 0.9-4.8 s where the default without free knots took 0.06-0.24 s, to the
+    same optimum of that spline or a shorter one. The continuations from the two ended at
+    the same motions to 4e-10 on nine of those ten, shorter on one; on twelve more the chain
+    from this base was shorter on six and longer on two (0.30% at most; BENCHMARKS.md, "The
+    free-knot default in motion" and "Random starts beyond two free knots")."""
     return _continued(problem, _auto_alone(problem.with_free_knots(0), options))
 
 
@@ -177,14 +181,17 @@ def choose(problem: Problem, wants_search: bool) -> str:
     """The strategy the default ("auto") runs for `problem`: with via tolerances (and no
     Harmony Search settings given) "tolerances" (`_strategies.exact_then_within_tolerances`:
     this choice for the problem with exact passage, then local solves within the
-    tolerances); "hybrid" with free knots or with Harmony Search settings given
-    (`wants_search`), else by the number of via-points (`AUTO_HS_UP_TO`) "portfolio"
+    tolerances); "hybrid" with Harmony Search settings given (`wants_search`); with free
+    knots "free knots" (`_free_knots`: this choice for the problem without them, then the
+    continuation); else by the number of via-points (`AUTO_HS_UP_TO`) "portfolio"
     (`_strategies.auto_small`) or "long path" (`_strategies.solve_long_path`). Pure: it
     solves nothing."""
     if problem.tolerant_entries.size and not wants_search:
         return "tolerances"
-    if problem.n_free or wants_search:
+    if wants_search:
         return "hybrid"
+    if problem.n_free:
+        return "free knots"
     return "long path" if problem.n_points > AUTO_HS_UP_TO else "portfolio"
 
 
@@ -219,10 +226,10 @@ def solve(
         (Harmony Search, then a local solver). Without free knots "hybrid" polishes the
         search's best with SLSQP (the native long-path solve beyond `AUTO_HS_UP_TO`
         via-points). With Harmony Search settings given and no method, "auto" is "hybrid"
-        with those settings. With free knots, the local methods and "hybrid" start from a
-        continuation in the number of free knots (see `hstraj._continuation`): "hybrid"
-        from Harmony Search's optimum of the spline without free knots, "sqp" and "ipopt"
-        from their own; "sqp" then polishes
+        with those settings. With free knots, "auto", the local methods and "hybrid"
+        start from a continuation in the number of free knots (see
+        `hstraj._continuation`): "auto" from its own optimum of the spline without free
+        knots, "hybrid" from Harmony Search's, "sqp" and "ipopt" from theirs; "sqp" then polishes
         with SLSQP. "hs" searches the free positions too, its memory filled with the
         motion of a search of the spline without free knots (a tenth of the iterations).
     config : a `HarmonyConfig` with the Harmony Search settings; the keywords below
