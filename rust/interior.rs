@@ -338,6 +338,22 @@ struct Evaluation {
     g: Vec<f64>,
 }
 
+/// A point of the line search that the filter accepted: the step length, the point, and
+/// its constraint violation and barrier function at the barrier parameter `mu` (the next
+/// iteration's own where that parameter has not changed: the same functions of the same
+/// values, so not computed again).
+struct Trial {
+    alpha: f64,
+    x: Vec<f64>,
+    s: Vec<f64>,
+    eval: Evaluation,
+    theta: f64,
+    phi: f64,
+    mu: f64,
+    /// Whether the filter's switching condition held (an f-type step: no filter entry).
+    f_type: bool,
+}
+
 /// Solves `nlp` from `x0` with `options`, stopping early on `control`.
 pub fn solve(nlp: &impl Nlp, x0: &[f64], options: &Options, control: &Control) -> Solution {
     solve_analysed(nlp, Analysis::new(nlp).as_ref(), x0, options, control)
@@ -407,6 +423,9 @@ pub fn solve_analysed(
     let mut filter_mu = mu;
     let mut acceptable_run = 0usize;
     let mut delta_w_last = 0.0;
+    // The current point's constraint violation and barrier function (at its `mu`), from the
+    // line search that accepted it.
+    let mut measured: Option<(f64, f64, f64)> = None;
     let (mut rhs, mut step) = (vec![0.0; n + m], vec![0.0; n + m]);
     for iteration in 0..options.max_iterations {
         if control.stop.load(Ordering::Relaxed) {
@@ -515,8 +534,11 @@ pub fn solve_analysed(
             filter.clear();
             filter_mu = mu;
         }
-        let theta = infeasibility_l1(&w, &p.s, &eval.g);
-        let phi = barrier_value(&w, &p.x, &p.s, &eval, mu);
+        let theta = measured.map_or_else(|| infeasibility_l1(&w, &p.s, &eval.g), |(theta, _, _)| theta);
+        let phi = match measured {
+            Some((_, phi, at)) if at == mu => phi,
+            _ => barrier_value(&w, &p.x, &p.s, &eval, mu),
+        };
         // The largest constraint violation the filter accepts (`Options::theta_max_factor`).
         let theta_max = options.theta_max_factor * theta_start.max(1.0);
         let theta_min = 1e-4 * theta_start.max(1.0);
@@ -554,7 +576,16 @@ pub fn solve_analysed(
             let trial_theta = infeasibility_l1(&w, &trial_s, &trial.g);
             let trial_phi = barrier_value(&w, &trial_x, &trial_s, &trial, mu);
             if let Some(f_type) = accept(trial_theta, trial_phi, alpha, &filter) {
-                accepted = Some((alpha, trial_x, trial_s, trial, f_type));
+                accepted = Some(Trial {
+                    alpha,
+                    x: trial_x,
+                    s: trial_s,
+                    eval: trial,
+                    theta: trial_theta,
+                    phi: trial_phi,
+                    mu,
+                    f_type,
+                });
                 break;
             }
             // One second-order correction of the first trial (Maratos): the constraints'
@@ -587,23 +618,35 @@ pub fn solve_analysed(
                 if let Some(f_type) = accept(soc_theta, soc_phi, alpha, &filter) {
                     dx = soc_step[..n].iter().map(|v| v * soc_alpha).collect();
                     ds = soc_ds.iter().map(|v| v * soc_alpha).collect();
-                    accepted = Some((1.0, soc_x, soc_s, soc_eval, f_type));
+                    accepted = Some(Trial {
+                        alpha: 1.0,
+                        x: soc_x,
+                        s: soc_s,
+                        eval: soc_eval,
+                        theta: soc_theta,
+                        phi: soc_phi,
+                        mu,
+                        f_type,
+                    });
                     break;
                 }
             }
             alpha *= 0.5;
         }
-        if let Some((_, _, _, _, false)) = accepted {
+        if accepted.as_ref().is_some_and(|trial| !trial.f_type) {
             filter.push(((1.0 - GAMMA_THETA) * theta, phi - GAMMA_PHI * theta));
         }
         if options.print {
             eprintln!(
                 "{iteration:4} f {:.10e} mu {mu:.1e} error {e0:.2e} violation {violation:.1e} delta_w {delta_w:.1e} alpha {:.2e}/{alpha_max:.2e}",
                 eval.objective,
-                accepted.as_ref().map_or(0.0, |a| a.0)
+                accepted.as_ref().map_or(0.0, |trial| trial.alpha)
             );
         }
-        let Some((alpha, x_new, s_new, eval_new, _)) = accepted else {
+        let Some(Trial {
+            alpha, x: x_new, s: s_new, eval: eval_new, theta: theta_new, phi: phi_new, mu: mu_new, ..
+        }) = accepted
+        else {
             return finish(nlp, &w, p, Status::Stalled, iteration);
         };
         // Dual steps: the bound multipliers' Newton steps, with their own fraction to the
@@ -653,6 +696,7 @@ pub fn solve_analysed(
         p.x = x_new;
         p.s = s_new;
         eval = eval_new;
+        measured = Some((theta_new, phi_new, mu_new));
         // Keep every bound multiplier within a factor KAPPA_SIGMA of its centred value.
         let clamp = |z: &mut f64, gap: f64| {
             if gap.is_finite() && gap > 0.0 {
