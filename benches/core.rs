@@ -157,6 +157,7 @@ fn long_path(c: &mut Criterion) {
 /// faer's simplicial one, which it replaces and must match to the bit.
 fn kkt_factor(c: &mut Criterion) {
     use hstraj::interior::{Analysis, Nlp};
+    use hstraj::kkt::InertiaTest;
     use hstraj::simultaneous::{BoundedNlp, SimultaneousNlp};
     let problem = walk_problem(256, 7);
     let simultaneous = SimultaneousNlp::new(&problem);
@@ -173,7 +174,9 @@ fn kkt_factor(c: &mut Criterion) {
     let mut factor = Analysis::new(&nlp).unwrap().kkt().clone();
     let mut group = c.benchmark_group("kkt factor");
     group.sample_size(20);
-    group.bench_function("256 x 7 long path, core", |b| b.iter(|| factor.factor(black_box(&values))));
+    group.bench_function("256 x 7 long path, core", |b| {
+        b.iter(|| factor.factor(black_box(&values), InertiaTest::Signs))
+    });
     group.bench_function("256 x 7 long path, faer", |b| b.iter(|| factor.factor_with_faer(black_box(&values))));
     group.finish();
 }

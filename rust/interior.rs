@@ -20,7 +20,7 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use crate::harmony::Control;
-use crate::kkt::{Inertia, KktFactor};
+use crate::kkt::{Inertia, InertiaTest, KktFactor};
 
 /// A smooth NLP `min f(x)` s.t. `gl <= g(x) <= gu`, `xl <= x <= xu`, with the Lagrangian
 /// `f + lambda^T g` (IPOPT's convention).
@@ -59,6 +59,10 @@ pub struct Options {
     /// without free knots 10 holds the steps back instead: 106 iterations at 256 x 7 against
     /// 31 with 1e4 (the same end point; BENCHMARKS.md, "Long paths on the native method").
     pub theta_max_factor: f64,
+    /// How a KKT factorization's inertia is judged (`kkt::InertiaTest`): which one a solve
+    /// uses changes its path (the rows' signs ask for regularization more often), and so
+    /// which local optimum it reaches.
+    pub inertia: InertiaTest,
     /// One line per iteration on stderr (for development).
     pub print: bool,
 }
@@ -72,6 +76,7 @@ impl Default for Options {
             mu_init: 0.1,
             bound_push: 1e-2,
             theta_max_factor: 10.0,
+            inertia: InertiaTest::Signs,
             print: false,
         }
     }
@@ -485,7 +490,7 @@ pub fn solve_analysed(
         let mut factored = false;
         for _ in 0..60 {
             fill_kkt(&mut w, &sigma_x, &sigma_s, delta_w, DELTA_C);
-            if w.kkt.factor(&w.kkt_values) == Inertia::Correct {
+            if w.kkt.factor(&w.kkt_values, options.inertia) == Inertia::Correct {
                 factored = true;
                 break;
             }
@@ -742,7 +747,8 @@ fn least_squares_multipliers(nlp: &impl Nlp, w: &mut Workspace, p: &mut Point) {
     w.hess = saved;
     // fill_kkt puts -(1/sigma + delta_c) on slack rows: with sigma = 1 that is the -E E^T
     // block (and -delta_c on equality rows).
-    if w.kkt.factor(&w.kkt_values) != Inertia::Correct {
+    // Quasi-definite by construction (the identity, and -E E^T - delta_c): the signs hold.
+    if w.kkt.factor(&w.kkt_values, InertiaTest::Signs) != Inertia::Correct {
         return;
     }
     let mut rhs = vec![0.0; n + m];

@@ -47,6 +47,8 @@ pub struct KktFactor {
     /// `perm[new] = old`.
     perm: Vec<usize>,
     signs: Vec<i8>,
+    /// How many pivots must be negative (the constraint rows).
+    n_negative: usize,
     symbolic: simplicial::SymbolicSimplicialCholesky<usize>,
     /// Row `k` of L, as the numeric factorization visits it: the columns `j` of its
     /// off-diagonal entries, in faer's order (`row_pattern`), and where each entry goes in
@@ -71,6 +73,7 @@ impl Clone for KktFactor {
             position: self.position.clone(),
             perm: self.perm.clone(),
             signs: self.signs.clone(),
+            n_negative: self.n_negative,
             symbolic: self.symbolic.clone(),
             reach_ptr: self.reach_ptr.clone(),
             reach: self.reach.clone(),
@@ -79,6 +82,35 @@ impl Clone for KktFactor {
             stack: MemBuffer::new(simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(self.n)),
             solve_stack: MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1)),
             work: self.work.clone(),
+        }
+    }
+}
+
+/// How `KktFactor::factor` judges a factorization's inertia.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InertiaTest {
+    /// Every pivot has its row's sign (positive on the primal rows, negative on the
+    /// constraint rows): the matrix is quasi-definite in this order. Stricter than the
+    /// inertia: a pivot of the other sign asks for more primal regularization even where
+    /// the inertia is right.
+    Signs,
+    /// As many negative pivots as constraint rows, and none zero: the inertia itself
+    /// (Sylvester's law holds for any LDL^T with 1x1 pivots), whatever row each falls on.
+    Count,
+}
+
+impl InertiaTest {
+    pub const NAMES: &'static str = "'signs', 'count'";
+    pub fn from_name(name: &str) -> crate::Result<InertiaTest> {
+        match name {
+            "signs" => Ok(InertiaTest::Signs),
+            "count" => Ok(InertiaTest::Count),
+            // At most 100 characters of a wrong name in the message.
+            _ => Err(crate::HstrajError::UnknownName {
+                quantity: "inertia",
+                choices: InertiaTest::NAMES,
+                got: name.chars().take(100).collect(),
+            }),
         }
     }
 }
@@ -140,6 +172,7 @@ impl KktFactor {
             position,
             perm,
             signs,
+            n_negative: n - positive,
             symbolic,
             reach_ptr,
             reach,
@@ -156,16 +189,16 @@ impl KktFactor {
     }
 
     /// Factors the matrix whose input entries have values `values` (in the order given to
-    /// `new`; duplicates summed).
-    pub fn factor(&mut self, values: &[f64]) -> Inertia {
-        if self.gather(values) && self.factor_numeric() {
+    /// `new`; duplicates summed), its inertia judged by `test`.
+    pub fn factor(&mut self, values: &[f64], test: InertiaTest) -> Inertia {
+        if self.gather(values) && self.factor_numeric(test) {
             Inertia::Correct
         } else {
             Inertia::Wrong
         }
     }
 
-    /// As `factor`, by faer's own numeric factorization: the reference `factor` is tested
+    /// As `factor` with `InertiaTest::Signs`, by faer's own numeric factorization: the reference `factor` is tested
     /// and measured against (the same L to the bit: this module's tests; the `kkt factor` bench).
     pub fn factor_with_faer(&mut self, values: &[f64]) -> Inertia {
         if !self.gather(values) {
@@ -212,16 +245,19 @@ impl KktFactor {
     /// The up-looking LDL^T of faer's simplicial factorization (Davis's LDL), operation for
     /// operation, so that L is the same to the bit, with each row's pattern read from
     /// `reach` instead of found again by walking the elimination tree (the module's note).
-    /// Whether every pivot has its expected sign (as faer's dynamic regularization with
-    /// `epsilon` 0 checks them) and is finite. It stops at the first that is not: the
+    /// Whether the pivots pass `test` (`Signs`: each has its row's sign, as faer's dynamic
+    /// regularization with `epsilon` 0 checks them) and are finite. It stops at the first
+    /// that fails (with `Count`, the first negative pivot beyond the number asked for, or
+    /// positive beyond theirs): the
     /// factorization is then discarded, and the inertia-correction retries are more than
     /// half of all factorizations (2.4 an iteration on the paper's problem).
-    fn factor_numeric(&mut self) -> bool {
+    fn factor_numeric(&mut self, test: InertiaTest) -> bool {
         let l_col_ptr = self.symbolic.col_ptr();
         let l_row_idx = self.symbolic.row_idx();
         let l = &mut self.l_values;
         let x = &mut self.work;
         x.fill(0.0);
+        let (mut negative_left, mut positive_left) = (self.n_negative, self.n - self.n_negative);
         for k in 0..self.n {
             let column = self.col_ptr[k]..self.col_ptr[k + 1];
             for (&i, &value) in self.row_idx[column.clone()].iter().zip(&self.values[column]) {
@@ -240,8 +276,25 @@ impl KktFactor {
                 d -= lkj * xj;
                 l[slot] = lkj;
             }
-            let expected = if self.signs[k] > 0 { d > 0.0 } else { d < 0.0 };
-            if !expected || !d.is_finite() {
+            let passes = match test {
+                InertiaTest::Signs => {
+                    if self.signs[k] > 0 {
+                        d > 0.0
+                    } else {
+                        d < 0.0
+                    }
+                }
+                InertiaTest::Count => {
+                    let left = if d > 0.0 { &mut positive_left } else { &mut negative_left };
+                    if d == 0.0 || *left == 0 {
+                        false
+                    } else {
+                        *left -= 1;
+                        true
+                    }
+                }
+            };
+            if !passes || !d.is_finite() {
                 return false;
             }
             l[l_col_ptr[k]] = d;
@@ -375,7 +428,7 @@ mod tests {
         // [[2, 1, 1], [1, 3, 0], [1, 0, -1]]: inertia (2, 1) with 2 leading positive rows.
         let entries = [(0, 0), (0, 1), (1, 1), (0, 2), (2, 2), (0, 0)];
         let mut factor = KktFactor::new(3, &entries, 2).unwrap();
-        assert_eq!(factor.factor(&[1.0, 1.0, 3.0, 1.0, -1.0, 1.0]), Inertia::Correct);
+        assert_eq!(factor.factor(&[1.0, 1.0, 3.0, 1.0, -1.0, 1.0], InertiaTest::Signs), Inertia::Correct);
         let mut x = [1.0, 2.0, 3.0];
         factor.solve(&mut x);
         let a = [[2.0, 1.0, 1.0], [1.0, 3.0, 0.0], [1.0, 0.0, -1.0]];
@@ -384,7 +437,7 @@ mod tests {
             assert!((got - want).abs() < 1e-12);
         }
         // The primal block indefinite: the inertia is wrong.
-        assert!(matches!(factor.factor(&[-1.0, 1.0, 3.0, 1.0, -1.0, -1.0]), Inertia::Wrong));
+        assert!(matches!(factor.factor(&[-1.0, 1.0, 3.0, 1.0, -1.0, -1.0], InertiaTest::Signs), Inertia::Wrong));
     }
 
     /// A fixed pseudo-random sequence (an LCG) in `[0, bound)`.
@@ -427,7 +480,7 @@ mod tests {
                         }
                     })
                     .collect();
-                let (ours, faers) = (factor.factor(&values), reference.factor_with_faer(&values));
+                let (ours, faers) = (factor.factor(&values, InertiaTest::Signs), reference.factor_with_faer(&values));
                 assert_eq!(ours, faers, "seed {seed} trial {trial}");
                 if ours != Inertia::Correct {
                     continue;
@@ -449,6 +502,60 @@ mod tests {
                 assert!(residual.iter().all(|r| r.abs() < 1e-8 * scale), "seed {seed}: residual {residual:?}");
             }
         }
+    }
+
+    #[test]
+    fn the_count_test_is_the_inertia_and_the_signs_test_is_stricter() {
+        // Random symmetric matrices with a full diagonal of either sign: `Count` says
+        // Correct exactly where the matrix has as many negative eigenvalues as constraint
+        // rows (dense eigenvalues, faer's), where no pivot is zero; `Signs` only where
+        // `Count` does.
+        let (mut count_only, mut both) = (0, 0);
+        for seed in 0..200u64 {
+            let mut next = lcg(seed);
+            let (n_primal, n_dual) = (2 + next(10), 1 + next(6));
+            let n = n_primal + n_dual;
+            let mut entries: Vec<(usize, usize)> = (0..n).map(|i| (i, i)).collect();
+            for _ in 0..2 * n {
+                let (a, b) = (next(n), next(n));
+                entries.push((a.min(b), a.max(b)));
+            }
+            // Diagonals mostly of their row's sign, off-diagonals in [-2, 2].
+            let values: Vec<f64> = entries
+                .iter()
+                .map(|&(r, c)| {
+                    let v = next(2001) as f64 / 500.0 - 2.0;
+                    if r != c {
+                        v
+                    } else {
+                        let sign = if (r < n_primal) == (next(5) > 0) { 1.0 } else { -1.0 };
+                        sign * (1.0 + v.abs())
+                    }
+                })
+                .collect();
+            let mut factor = KktFactor::new(n, &entries, n_primal).unwrap();
+            let mut dense = faer::Mat::<f64>::zeros(n, n);
+            for (&(r, c), &v) in entries.iter().zip(&values) {
+                dense[(r, c)] += v;
+                if r != c {
+                    dense[(c, r)] += v;
+                }
+            }
+            let eigenvalues = dense.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+            let negative = eigenvalues.iter().filter(|&&v| v < 0.0).count();
+            // Away from singular matrices, where rounding decides a pivot's sign.
+            if eigenvalues.iter().any(|v| v.abs() < 1e-6) {
+                continue;
+            }
+            let counted = factor.factor(&values, InertiaTest::Count) == Inertia::Correct;
+            assert_eq!(counted, negative == n_dual, "seed {seed}: {negative} negative, {n_dual} asked");
+            let signed = factor.factor(&values, InertiaTest::Signs) == Inertia::Correct;
+            assert!(!signed || counted, "seed {seed}: the signs passed where the inertia is wrong");
+            count_only += usize::from(counted && !signed);
+            both += usize::from(signed);
+        }
+        // Both kinds occur among these matrices: the test sees the difference.
+        assert!(count_only > 0 && both > 0, "count only {count_only}, both {both}");
     }
 
     #[test]

@@ -6,6 +6,7 @@
 use crate::evaluate::{Evaluator, Score};
 use crate::harmony::Control;
 use crate::interior::{self, Options, Status};
+use crate::kkt::InertiaTest;
 use crate::problem::Problem;
 use crate::simultaneous::{BoundedNlp, SimultaneousNlp};
 
@@ -26,6 +27,7 @@ pub fn default_options() -> Options {
         mu_init: 0.1,
         bound_push: 1e-2,
         theta_max_factor: 10.0,
+        inertia: InertiaTest::Signs,
         print: false,
     }
 }

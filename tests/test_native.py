@@ -133,13 +133,17 @@ def test_an_iteration_cap_stops_a_solve_where_the_full_one_would_go_on():
     ).total_time * (1 + 1e-12)
 
 
-def test_the_variable_sets_are_checked():
+def test_the_variable_sets_and_inertia_tests_are_checked():
     p = hstraj.paper_problem().with_free_knots(1)
     starts = np.array([p.naive_start()] * 2)
     with pytest.raises(hstraj.InvalidArgumentError, match="variables must be one of 'raw', 'scaled', got 'unit'"):
         p._core.native_solve(starts, variables=["raw", "unit"])
     with pytest.raises(hstraj.InvalidArgumentError, match="variables must have length 2"):
         p._core.native_solve(starts, variables=["raw"])
+    with pytest.raises(hstraj.InvalidArgumentError, match="inertia must be one of 'signs', 'count', got 'sign'"):
+        p._core.native_solve(starts, inertia=["count", "sign"])
+    with pytest.raises(hstraj.InvalidArgumentError, match="inertia must have length 2"):
+        p._core.native_solve(starts, inertia=["count"] * 3)
     # A long wrong name is cut in the message.
     with pytest.raises(hstraj.InvalidArgumentError) as caught:
         p._core.native_solve(starts, variables=["raw", "x" * 10_000])

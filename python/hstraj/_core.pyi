@@ -349,6 +349,7 @@ class CoreProblem:
         starts: npt.NDArray[np.float64],
         *,
         variables: Optional[Sequence[str]] = None,
+        inertia: Optional[Sequence[str]] = None,
         time_limit: Optional[float] = None,
         tolerance: Optional[float] = None,
         theta_max_factor: Optional[float] = None,

@@ -20,6 +20,8 @@ use crate::ends::EndStates;
 use crate::error::HstrajError;
 use crate::evaluate::Evaluator;
 use crate::harmony::Control;
+use crate::interior::Options;
+use crate::kkt::InertiaTest;
 use crate::knots::{insert_knots, Insertion};
 use crate::native;
 use crate::nlp::NlpEvaluator;
@@ -432,18 +434,20 @@ impl CoreProblem {
     /// "interrupted", "stalled", "invalid_start"). On Ctrl-C every solve stops at its next
     /// iteration with its point ("interrupted"; the caller raises `KeyboardInterrupt`).
     /// `variables` says, per start, which variables the method iterates on: "raw" (the
-    /// default) or "scaled" (`native::Variables`). `tolerance` replaces the method's
+    /// default) or "scaled" (`native::Variables`), and `inertia` how its KKT factorizations'
+    /// inertia is judged: "signs" (the default) or "count" (`kkt::InertiaTest`). `tolerance` replaces the method's
     /// tolerance on the scaled KKT error (`native::default_options`, 1e-10), which also sets
     /// its last barrier parameter (a tenth of it); `max_iterations` its iteration cap (150);
     /// `theta_max_factor` the largest constraint
     /// violation its filter accepts, in units of the start's (`interior::Options`, 10).
-    #[pyo3(signature = (starts, *, variables=None, time_limit=None, tolerance=None, theta_max_factor=None, max_iterations=None))]
+    #[pyo3(signature = (starts, *, variables=None, inertia=None, time_limit=None, tolerance=None, theta_max_factor=None, max_iterations=None))]
     #[allow(clippy::too_many_arguments)]
     fn native_solve<'py>(
         &self,
         py: Python<'py>,
         starts: PyReadonlyArray2<'py, f64>,
         variables: Option<Vec<String>>,
+        inertia: Option<Vec<String>>,
         time_limit: Option<f64>,
         tolerance: Option<f64>,
         theta_max_factor: Option<f64>,
@@ -482,26 +486,18 @@ impl CoreProblem {
             self.problem.check_intervals_named("starts", &z[..n]).map_err(to_py)?;
             self.problem.check_positions(&z[n..]).map_err(to_py)?;
         }
-        let variables: Vec<native::Variables> = match variables {
-            None => vec![native::Variables::Raw; rows],
-            Some(names) if names.len() != rows => {
-                return Err(to_py(HstrajError::WrongLength {
-                    quantity: "variables",
-                    expected: rows,
-                    hint: " (one per start)",
-                    got: names.len(),
-                }))
-            }
-            Some(names) => {
-                names.iter().map(|name| native::Variables::from_name(name)).collect::<Result<_, _>>().map_err(to_py)?
-            }
-        };
+        let variables = per_start("variables", variables, rows, native::Variables::Raw, native::Variables::from_name)?;
+        let inertia = per_start("inertia", inertia, rows, InertiaTest::Signs, InertiaTest::from_name)?;
         let outcome = run_detached(py, &control, None, || {
             let prepared = native::Prepared::new(&self.problem);
             starts
                 .par_iter()
                 .zip(&variables)
-                .map(|(z, &variables)| native::solve_prepared(&prepared, z, &options, variables, &control))
+                .zip(&inertia)
+                .map(|((z, &variables), &inertia)| {
+                    let options = Options { inertia, ..options.clone() };
+                    native::solve_prepared(&prepared, z, &options, variables, &control)
+                })
                 .collect::<Vec<_>>()
         });
         let runs = match outcome {
@@ -516,6 +512,27 @@ impl CoreProblem {
                 (PyArray1::from_vec(py, run.decision), status, run.iterations)
             })
             .collect())
+    }
+}
+
+/// One `T` per start from the names given (`parse` checks each), `default` for all where
+/// none were given; the wrong number of names is refused, naming `quantity`.
+fn per_start<T: Clone>(
+    quantity: &'static str,
+    names: Option<Vec<String>>,
+    rows: usize,
+    default: T,
+    parse: impl Fn(&str) -> crate::Result<T>,
+) -> PyResult<Vec<T>> {
+    match names {
+        None => Ok(vec![default; rows]),
+        Some(names) if names.len() != rows => Err(to_py(HstrajError::WrongLength {
+            quantity,
+            expected: rows,
+            hint: " (one per start)",
+            got: names.len(),
+        })),
+        Some(names) => names.iter().map(|name| parse(name)).collect::<crate::Result<_>>().map_err(to_py),
     }
 }
 
