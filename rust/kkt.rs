@@ -5,12 +5,13 @@
 //! inertia read off the pivots' signs, and faer's triangular solves.
 //!
 //! The matrix is `[[H, J^T], [J, -D]]` with `H` (the primal block) to be positive definite
-//! on the null space of `J` and `D` positive: its inertia must then be `(n, m, 0)`. Every
-//! pivot has an expected sign; one pivot of the wrong sign (or zero) means the inertia is
-//! wrong, so the factorization stops there and the caller regularizes `H` further and
-//! factors again (IPOPT's inertia correction, without a pivoting solver: with the primal
-//! regularization large enough the matrix is quasi-definite, which LDL^T factors stably in
-//! any symmetric order).
+//! on the null space of `J` and `D` positive: its inertia must then be `(n, m, 0)`. By
+//! default every pivot must have its row's sign (`InertiaTest::Signs`); one of the wrong
+//! sign (or zero) fails the factorization, which stops there, and the caller regularizes
+//! `H` further and factors again (IPOPT's inertia correction, without a pivoting solver:
+//! with the primal regularization large enough the matrix is quasi-definite, which LDL^T
+//! factors stably in any symmetric order). `InertiaTest::Count` asks for the inertia
+//! itself, whatever rows the negative pivots fall on (BENCHMARKS.md, "Session 16").
 //!
 //! For the simultaneous formulation AMD finds the structure the issue asks a solver to
 //! exploit: every joint's variables are a banded chain in time, coupled to the other joints
@@ -118,7 +119,7 @@ impl InertiaTest {
 /// The outcome of a numeric factorization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Inertia {
-    /// `n_positive` pivots positive and the rest negative, as asked.
+    /// The pivots passed the `InertiaTest` asked for.
     Correct,
     /// A pivot had the wrong sign or was zero (or a value was not finite).
     Wrong,
@@ -198,8 +199,9 @@ impl KktFactor {
         }
     }
 
-    /// As `factor` with `InertiaTest::Signs`, by faer's own numeric factorization: the reference `factor` is tested
-    /// and measured against (the same L to the bit: this module's tests; the `kkt factor` bench).
+    /// As `factor` with `InertiaTest::Signs`, by faer's own numeric factorization: the
+    /// reference `factor` is tested and measured against (the same L to the bit: this
+    /// module's tests; the `kkt factor` bench).
     pub fn factor_with_faer(&mut self, values: &[f64]) -> Inertia {
         if !self.gather(values) {
             return Inertia::Wrong;
@@ -223,7 +225,7 @@ impl KktFactor {
             MemStack::new(&mut self.stack),
         ) {
             Ok(info) if info.dynamic_regularization_count == 0 => Inertia::Correct,
-            Ok(_) | Err(_) => Inertia::Wrong,
+            _ => Inertia::Wrong,
         }
     }
 
@@ -248,9 +250,9 @@ impl KktFactor {
     /// Whether the pivots pass `test` (`Signs`: each has its row's sign, as faer's dynamic
     /// regularization with `epsilon` 0 checks them) and are finite. It stops at the first
     /// that fails (with `Count`, the first negative pivot beyond the number asked for, or
-    /// positive beyond theirs): the
-    /// factorization is then discarded, and the inertia-correction retries are more than
-    /// half of all factorizations (2.4 an iteration on the paper's problem).
+    /// positive beyond theirs): the factorization is then discarded, and the retries of the
+    /// inertia correction are more than half of all factorizations (2.4 an iteration on the
+    /// paper's problem).
     fn factor_numeric(&mut self, test: InertiaTest) -> bool {
         let l_col_ptr = self.symbolic.col_ptr();
         let l_row_idx = self.symbolic.row_idx();

@@ -12,6 +12,7 @@ import hstraj
 from helpers import assert_respects_limits_densely
 from hstraj import _continuation, _strategies
 from hstraj._continuation import INSERTIONS, insert_knots
+from hstraj._run import Run, Status
 
 #: Reference optima of the paper's problem with e free knots per via-interval (problem.md).
 REFERENCE = {1: 7.874780, 2: 7.713157, 3: 7.670445, 4: 7.664579}
@@ -246,3 +247,26 @@ def test_problem_insert_knots_is_a_warm_start_for_more_knots_and_refuses_other_t
     assert err.value.quantity == "target"
     with pytest.raises(hstraj.InvalidArgumentError, match="same via-points"):
         p.insert_knots(r.intervals, None, hstraj.Problem(p.waypoints[::-1], 100, 100, 100, free_knots=1))
+
+
+def test_a_converged_solve_at_the_carried_motion_to_rounding_is_the_levels_result():
+    """`_continuation.solved_unless_shorter`: the previous level's motion, carried, wins over
+    the level's solves only where it is shorter than every converged one by more than
+    `ROUNDING`; a solve that converged back to it (as long to rounding) is the result, and
+    its status says it converged."""
+    level = hstraj.paper_problem().with_free_knots(1)
+    z = level.naive_start()
+    kept = _continuation.carried(level, z)
+    again = Run(level, z, method="native", status=Status.CONVERGED, message="converged")
+    assert again.total_time == kept.total_time and again.success and not kept.success
+    assert _continuation.solved_unless_shorter([again], kept) is again
+    # A solve that did not converge, as long to rounding, is not taken for it.
+    stopped = Run(level, z * (1 + 1e-13), method="native", status=Status.STOPPED, message="at its cap")
+    assert stopped.total_time > kept.total_time
+    assert _continuation.solved_unless_shorter([stopped], kept) is kept
+    # Nor is the converged one where it is the longer by more than rounding.
+    longer = Run(level, z * (1 + 1e-9), method="native", status=Status.CONVERGED, message="converged")
+    assert _continuation.solved_unless_shorter([longer], kept) is kept
+    # One unit in the last place longer, it is.
+    close = Run(level, z * (1 + 1e-13), method="native", status=Status.CONVERGED, message="converged")
+    assert _continuation.solved_unless_shorter([close], kept) is close

@@ -206,3 +206,33 @@ def continuation_start_of(problem):
 
     base = hstraj.solve(problem.with_free_knots(0))
     return insert_knots(base, problem)
+
+
+@pytest.mark.parametrize("e", [2, 3])
+def test_the_inertia_by_count_follows_where_the_default_solves_did_not_converge(e, monkeypatch):
+    """A level's starts that no native solve converged from are solved again with the inertia
+    judged by count (`_continuation.COUNTED`), up to `RANDOM_UP_TO` free knots per interval;
+    IPOPT follows only from those that still did not converge."""
+    from hstraj import _continuation, _ipopt
+
+    level = hstraj.paper_problem().with_free_knots(e)
+    starts = [level.naive_start(), level.naive_start() * 1.1]
+    calls, ipopt_starts = [], []
+    real = _continuation.native_runs
+
+    def native_runs(problem, zs, options=None):
+        options = options or _continuation.NativeOptions()
+        calls.append((options.inertia, len(zs)))
+        runs = real(problem, zs, options)
+        # The first start "did not converge" with the signs; with the count it did.
+        return [(r, converged and not (options.inertia == "signs" and k == 0)) for k, (r, converged) in enumerate(runs)]
+
+    monkeypatch.setattr(_continuation, "native_runs", native_runs)
+    monkeypatch.setattr(_continuation, "_ipopt_from_each", lambda solver, zs: ipopt_starts.extend(zs) or [])
+    monkeypatch.setattr(_ipopt, "available", lambda: True)
+    runs = _continuation.solve_level(level, starts, "native")
+    if e <= _continuation.RANDOM_UP_TO:
+        assert calls == [("signs", 2), ("count", 1)] and len(runs) == 3 and ipopt_starts == []
+        assert "inertia by count" in runs[2].message
+    else:
+        assert calls == [("signs", 2)] and len(ipopt_starts) == 1

@@ -21,7 +21,7 @@ from typing import Any, List, Mapping, Sequence
 import numpy as np
 
 from . import _ipopt
-from ._native import native_runs, solve_native
+from ._native import NativeOptions, native_runs, solve_native
 from ._problem import Problem
 from ._run import Run, Status, best_of
 from ._sqp import solve_sqp
@@ -99,6 +99,27 @@ def carried(level: Problem, z: np.ndarray) -> Run:
     )
 
 
+#: Relative difference in total time below which two motions are the same optimum to
+#: rounding (solves that end there differ by a few units in the last place).
+ROUNDING = 1e-12
+
+
+def solved_unless_shorter(results: Sequence[Run], kept: Run) -> Run:
+    """The best of a level's `results` and `kept` (the previous level's motion, carried),
+    but a converged solve rather than `kept` where they are the same optimum to `ROUNDING`:
+    a solve that converges back to the carried motion, one unit in the last place longer,
+    is that optimum found again, and its status says so (on CPython 3.9 with SciPy 1.9 a
+    3-joint problem with 3 free knots ended "stopped" on the carried motion, 4.178474247451587
+    s, where three solves had converged at 4.178474247451588 s)."""
+    best = best_of([*results, kept])
+    converged = [r for r in results if r.success]
+    if best is kept and converged:
+        solved = best_of(converged)
+        if solved.total_time <= kept.total_time * (1 + ROUNDING):
+            return solved
+    return best
+
+
 def interrupted_as(
     problem: Problem, point: Run, method: str, nit: int, nfev: int, wall_time: float, settings: Mapping[str, Any]
 ) -> Run:
@@ -123,10 +144,10 @@ def interrupted_as(
 
 #: The local solvers of a level: "native" (the default: the core's interior-point method from
 #: every start at once, in parallel on every core, each start in both of its variable sets,
-#: `_native.NATIVE_VARIABLES`; then IPOPT, where casadi can be imported, from the starts it
-#: converged from in neither; and at the last level `NATIVE_RANDOM_STARTS` more, native
-#: only, where that constant says; then `polished`) or "ipopt"
-#: (IPOPT from every start: `method="ipopt"`). Measured side by side (BENCHMARKS.md,
+#: `_native.NATIVE_VARIABLES`; then `COUNTED` from the starts it converged from in neither,
+#: and IPOPT, where casadi can be imported, from those that still did not converge; and at
+#: the last level `NATIVE_RANDOM_STARTS` more, native only, where that constant says; then
+#: `polished`) or "ipopt" (IPOPT from every start: `method="ipopt"`). Measured side by side (BENCHMARKS.md,
 #: "Native solver"): on the 22 benchmark problems without position limits the native path
 #: reached the IPOPT path's optimum on all and beat it by 0.35% on one, in 36.1 s in all
 #: against 41.5 s (faster on 16); with position limits, which it holds exactly between
@@ -135,12 +156,29 @@ def interrupted_as(
 LOCAL_SOLVERS = ("native", "ipopt")
 
 
+#: The native method with each KKT factorization's inertia judged by count, not by each
+#: pivot's sign (`kkt::InertiaTest`: the signs ask for a Hessian regularization wherever the
+#: elimination order meets a pivot of the other sign, and on some problems a solve then
+#: crawls to the iteration cap): from the starts the default's native solves did not converge
+#: from, before IPOPT. Measured on those starts of 28 problems (the 22 benchmark problems and
+#: the paper's with position limits; BENCHMARKS.md, "Session 16"): where it converged its
+#: best was IPOPT's to 1.6e-10 or below (2 x 8 at e = 2: 8.780483686 against 8.780483712),
+#: and it spares IPOPT 846 of 846 iterations on one problem, 2,092 of 3,779 on another, 797
+#: of 921 on a third; where it does not converge IPOPT follows as before. Up to
+#: `RANDOM_UP_TO` free knots per interval, as the random starts: beyond, on those problems,
+#: it improved on nothing and cost the paper's problem at e = 4 a quarter of a second (its
+#: solves from the one start left reached the cap).
+COUNTED = NativeOptions(inertia="count")
+
+
 def solve_level(level: Problem, starts: List[np.ndarray], local: str, extra: Sequence[np.ndarray] = ()) -> List[Run]:
     """The level's local solves from `starts`: IPOPT from each, or the native method from
-    all of them and IPOPT (where casadi can be imported) from those it did not converge
-    from; and the native method from the `extra` starts, whose results count where they
-    converged (no IPOPT follows them). All native solves go to the core at once, so that
-    its threads share them out (two calls left a core idle at the end of each). An
+    all of them, the native method with the inertia judged by count (`COUNTED`, up to
+    `RANDOM_UP_TO` free knots per interval) from those it did not converge from, and IPOPT
+    (where casadi can be imported) from those neither converged from; and the native method
+    from the `extra` starts, whose results count where they converged (nothing follows
+    them). All first native solves go to the core at once,
+    so that its threads share them out (two calls left a core idle at the end of each). An
     interrupted run ends the level: the runs so far, it among them."""
     if local == "ipopt":
         return _ipopt_from_each(_ipopt.IpoptSolver(level), starts)
@@ -150,10 +188,17 @@ def solve_level(level: Problem, starts: List[np.ndarray], local: str, extra: Seq
     mine, theirs = solved[: len(starts)], solved[len(starts) :]
     unconverged = [z for z, (_, converged) in zip(starts, mine) if not converged]
     results = [r for r, _ in mine]
+    extras = [r for r, converged in theirs if converged]
+    if unconverged and max(level.free_knots) <= RANDOM_UP_TO:
+        counted = native_runs(level, unconverged, COUNTED)
+        results += [r for r, _ in counted]
+        if any(r.interrupted for r, _ in counted):
+            return results + extras
+        unconverged = [z for z, (_, converged) in zip(unconverged, counted) if not converged]
     if unconverged and _ipopt.available():
         fallback = _ipopt.IpoptSolver(level, _ipopt.IpoptOptions(max_iter=FALLBACK_MAX_ITER))
         results += _ipopt_from_each(fallback, unconverged)
-    return results + [r for r, converged in theirs if converged]
+    return results + extras
 
 
 def polished(level: Problem, runs: List[Run]) -> List[Run]:
@@ -234,7 +279,7 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
             # Last, so that a solve's end point as good wins. A guarantee, not a measured
             # gain: session 9's 45-solve digest is identical with it, and no case measured in
             # motion changed (BENCHMARKS.md, "Motions in motion").
-            best = best_of([*results, carried(level, starts[1])])
+            best = solved_unless_shorter(results, carried(level, starts[1]))
             record.append(best.total_time)
     except KeyboardInterrupt:
         # The back ends return a Ctrl-C as an interrupted run; this is one that came in the

@@ -27,11 +27,13 @@ NATIVE_VARIABLES = ("raw", "scaled")
 @dataclasses.dataclass(frozen=True)
 class NativeOptions:
     """The native method's settings: the variable sets each start is solved in (the better
-    end point is kept), and the core's options where not None (its defaults otherwise:
-    `tolerance` of the KKT conditions, `theta_max_factor` of the filter's constraint
-    violation, `max_iterations`)."""
+    end point is kept), how its KKT factorizations' inertia is judged (`inertia`: "signs",
+    each pivot its row's sign, or "count", the inertia itself: `kkt::InertiaTest`), and the
+    core's options where not None (its defaults otherwise: `tolerance` of the KKT
+    conditions, `theta_max_factor` of the filter's constraint violation, `max_iterations`)."""
 
     variables: Tuple[str, ...] = NATIVE_VARIABLES
+    inertia: str = "signs"
     tolerance: Optional[float] = None
     theta_max_factor: Optional[float] = None
     max_iterations: Optional[int] = None
@@ -42,9 +44,11 @@ class NativeOptions:
         return {name: getattr(self, name) for name in names if getattr(self, name) is not None}
 
 
-def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Run, bool]]:
-    """The native method from every start at once, in each of `NATIVE_VARIABLES` (in
-    parallel, in the core): for each start, its best end point as a result, and whether any
+def native_runs(
+    level: Problem, starts: Sequence[np.ndarray], options: NativeOptions = NativeOptions()
+) -> List[Tuple[Run, bool]]:
+    """The native method (with `options`) from every start at once, in each of its variable
+    sets (in parallel, in the core): for each start, its best end point as a result, and whether any
     of its solves converged. A start equal to an earlier one (the insertion rules of a
     continuation level often pick the same sub-interval: 47 of 972 starts on the benchmark
     problems) is solved once; its copies get the same end point with no iterations of their
@@ -53,7 +57,7 @@ def native_runs(level: Problem, starts: Sequence[np.ndarray]) -> List[Tuple[Run,
     first: Dict[bytes, int] = {}
     index = [first.setdefault(np.asarray(z, dtype=float).tobytes(), k) for k, z in enumerate(starts)]
     distinct = sorted(set(index))
-    solved = dict(zip(distinct, distinct_runs(level, [starts[k] for k in distinct])))
+    solved = dict(zip(distinct, distinct_runs(level, [starts[k] for k in distinct], options)))
     return [
         solved[k] if k == i else (dataclasses.replace(solved[k][0], nit=0, nfev=0), solved[k][1])
         for i, k in enumerate(index)
@@ -69,7 +73,9 @@ def distinct_runs(
     variables = options.variables
     rows = np.array([z for z in starts for _ in variables])
     row_variables = list(variables) * len(starts)
-    runs = level._core.native_solve(rows, variables=row_variables, **options.core_options())
+    inertia = [options.inertia] * len(rows)
+    by_count = ", inertia by count" if options.inertia == "count" else ""
+    runs = level._core.native_solve(rows, variables=row_variables, inertia=inertia, **options.core_options())
     wall_time = time.perf_counter() - began
     solved = [
         (
@@ -84,7 +90,7 @@ def distinct_runs(
                     if status == "interrupted"
                     else Status.STOPPED
                 ),
-                message=f"native interior point ({variables} variables): {status}",
+                message=f"native interior point ({variables} variables{by_count}): {status}",
                 nit=iterations,
                 nfev=iterations,
                 wall_time=wall_time / len(rows),

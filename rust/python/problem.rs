@@ -435,11 +435,12 @@ impl CoreProblem {
     /// iteration with its point ("interrupted"; the caller raises `KeyboardInterrupt`).
     /// `variables` says, per start, which variables the method iterates on: "raw" (the
     /// default) or "scaled" (`native::Variables`), and `inertia` how its KKT factorizations'
-    /// inertia is judged: "signs" (the default) or "count" (`kkt::InertiaTest`). `tolerance` replaces the method's
-    /// tolerance on the scaled KKT error (`native::default_options`, 1e-10), which also sets
-    /// its last barrier parameter (a tenth of it); `max_iterations` its iteration cap (150);
-    /// `theta_max_factor` the largest constraint
-    /// violation its filter accepts, in units of the start's (`interior::Options`, 10).
+    /// inertia is judged: "signs" (the default) or "count" (`kkt::InertiaTest`).
+    /// `tolerance` replaces the method's tolerance on the scaled KKT error
+    /// (`native::default_options`, 1e-10), which also sets its last barrier parameter (a
+    /// tenth of it); `max_iterations` its iteration cap (150); `theta_max_factor` the largest
+    /// constraint violation its filter accepts, in units of the start's
+    /// (`interior::Options`, 10).
     #[pyo3(signature = (starts, *, variables=None, inertia=None, time_limit=None, tolerance=None, theta_max_factor=None, max_iterations=None))]
     #[allow(clippy::too_many_arguments)]
     fn native_solve<'py>(
