@@ -112,6 +112,12 @@ pub enum HstrajError {
 }
 
 impl HstrajError {
+    /// `UnknownName` for `got`, at most its first 100 characters in the message (a name
+    /// from a user can be of any length).
+    pub fn unknown_name(quantity: &'static str, choices: &'static str, got: &str) -> HstrajError {
+        HstrajError::UnknownName { quantity, choices, got: got.chars().take(100).collect() }
+    }
+
     pub fn kind(&self) -> ErrorKind {
         match self {
             HstrajError::Infeasible { .. } => ErrorKind::Infeasible,

@@ -87,7 +87,7 @@ impl Variant {
             "classic" => Ok(Variant::Classic),
             "improved" => Ok(Variant::Improved),
             "global-best" => Ok(Variant::GlobalBest),
-            _ => Err(HstrajError::UnknownName { quantity: "variant", choices: Variant::NAMES, got: name.into() }),
+            _ => Err(HstrajError::unknown_name("variant", Variant::NAMES, name)),
         }
     }
     pub fn name(self) -> &'static str {

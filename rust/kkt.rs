@@ -106,12 +106,7 @@ impl InertiaTest {
         match name {
             "signs" => Ok(InertiaTest::Signs),
             "count" => Ok(InertiaTest::Count),
-            // At most 100 characters of a wrong name in the message.
-            _ => Err(crate::HstrajError::UnknownName {
-                quantity: "inertia",
-                choices: InertiaTest::NAMES,
-                got: name.chars().take(100).collect(),
-            }),
+            _ => Err(crate::HstrajError::unknown_name("inertia", InertiaTest::NAMES, name)),
         }
     }
 }

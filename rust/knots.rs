@@ -28,12 +28,7 @@ impl Insertion {
             "longest" => Ok(Insertion::Longest),
             "first" => Ok(Insertion::First),
             "last" => Ok(Insertion::Last),
-            // At most 100 characters of a wrong name in the message.
-            _ => Err(HstrajError::UnknownName {
-                quantity: "rule",
-                choices: Insertion::NAMES,
-                got: name.chars().take(100).collect(),
-            }),
+            _ => Err(HstrajError::unknown_name("rule", Insertion::NAMES, name)),
         }
     }
 

@@ -62,12 +62,7 @@ impl Variables {
         match name {
             "raw" => Ok(Variables::Raw),
             "scaled" => Ok(Variables::Scaled),
-            // At most 100 characters of a wrong name in the message.
-            _ => Err(crate::HstrajError::UnknownName {
-                quantity: "variables",
-                choices: Variables::NAMES,
-                got: name.chars().take(100).collect(),
-            }),
+            _ => Err(crate::HstrajError::unknown_name("variables", Variables::NAMES, name)),
         }
     }
 }

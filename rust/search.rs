@@ -51,11 +51,7 @@ impl ConstraintHandling {
                 }
                 Ok(ConstraintHandling::Penalty { weight })
             }
-            _ => Err(HstrajError::UnknownName {
-                quantity: "constraints",
-                choices: ConstraintHandling::NAMES,
-                got: name.into(),
-            }),
+            _ => Err(HstrajError::unknown_name("constraints", ConstraintHandling::NAMES, name)),
         }
     }
 

@@ -379,3 +379,10 @@ def test_type_errors_are_also_type_errors_and_invalid_arguments():
     )
     for cls in (hstraj.InvalidArgumentError, hstraj.InfeasibleProblemError, hstraj.NumericalRangeError):
         assert issubclass(cls, hstraj.HstrajError) and issubclass(cls, ValueError)
+
+
+@pytest.mark.parametrize("setting", ["variant", "constraints"])
+def test_a_long_wrong_name_is_cut_in_the_message(setting):
+    with pytest.raises(hstraj.InvalidArgumentError, match=f"{setting} must be one of") as caught:
+        hstraj.HarmonyConfig(**{setting: "x" * 10_000})
+    assert len(str(caught.value)) < 300
