@@ -100,31 +100,72 @@ def test_every_method_works_with_free_knots():
     assert r.feasible
 
 
-@pytest.mark.parametrize("e, moving", [(1, False), (2, False), (3, False), (3, True)])
-def test_random_starts_join_the_last_level_up_to_two_free_knots(e, moving, monkeypatch):
+@pytest.mark.parametrize(
+    "e, moving, limited",
+    [(1, False, False), (2, False, False), (3, False, False), (3, True, False), (2, False, True), (2, True, True)],
+)
+def test_random_starts_join_the_last_level_up_to_two_free_knots(e, moving, limited, monkeypatch):
     """The portfolio's size by level (`_continuation.RANDOM_UP_TO`): every level solves the
     naive start and the three insertions; the last adds `RANDOM_STARTS` for every local
     solver and `NATIVE_RANDOM_STARTS` for the native method alone, with up to two free knots
     per interval only (beyond, measured, they never won at rest and were most of the work);
-    in motion the native ones at every count (there they won by up to 12%)."""
+    in motion the native ones at every count (there they won by up to 12%). At rest with
+    position limits the random starts are solved natively with nothing after them, and no
+    native extras join (`randoms_unfollowed`: measured, they never won there)."""
     seen = []
     solve_level = _continuation.solve_level
 
-    def spy(level, starts, local, extra=()):
-        seen.append((level.free_knots, len(starts), len(extra)))
-        return solve_level(level, starts, local, extra)
+    def spy(level, starts, local, extra=(), unfollowed=()):
+        seen.append((level.free_knots, len(starts), len(extra), len(unfollowed)))
+        return solve_level(level, starts, local, extra, unfollowed)
 
     monkeypatch.setattr(_continuation, "solve_level", spy)
     start = {"start_velocity": [10.0, -5.0]} if moving else {}
-    p = hstraj.Problem([[0.0, 0.0], [30.0, -20.0], [10.0, 25.0]], [80, 60], [60, 90], [100, 70], free_knots=e, **start)
+    limits = {"min_position": [-40.0, -40.0], "max_position": [50.0, 50.0]} if limited else {}
+    p = hstraj.Problem(
+        [[0.0, 0.0], [30.0, -20.0], [10.0, 25.0]], [80, 60], [60, 90], [100, 70], free_knots=e, **start, **limits
+    )
     r = hstraj.solve(p)
     assert r.success and r.problem.free_knots == (e, e)
     plain, few = 1 + len(INSERTIONS), e <= _continuation.RANDOM_UP_TO
+    randoms = _continuation.RANDOM_STARTS if few else 0
+    unfollowed = randoms if limited and not moving else 0
     last = (
-        plain + (_continuation.RANDOM_STARTS if few else 0),
-        _continuation.NATIVE_RANDOM_STARTS if few or moving else 0,
+        plain + randoms - unfollowed,
+        _continuation.NATIVE_RANDOM_STARTS if (few and not unfollowed) or moving else 0,
+        unfollowed,
     )
-    assert seen == [((k, k), plain, 0) for k in range(1, e)] + [((e, e), *last)]
+    assert seen == [((k, k), plain, 0, 0) for k in range(1, e)] + [((e, e), *last)]
+
+
+def test_unfollowed_starts_count_but_nothing_follows_them(monkeypatch):
+    """`solve_level`'s `unfollowed` starts: solved by the native method with the others, in one
+    call; their results among the level's whether they converged or not; neither `COUNTED`
+    nor IPOPT from them."""
+    paper = hstraj.paper_problem()
+    w = paper.waypoints
+    p = hstraj.Problem(
+        w,
+        paper.max_velocity,
+        paper.max_acceleration,
+        paper.max_jerk,
+        min_position=w.min(0) - 2,
+        max_position=w.max(0) + 2,
+    ).with_free_knots(1)
+    calls = []
+    native_runs = _continuation.native_runs
+
+    def unconverged(level, starts, *options):
+        # Every solve reported as not converged, so that whatever follows a start runs.
+        calls.append((len(starts), options[0].inertia if options else "signs"))
+        return [(run, False) for run, _ in native_runs(level, starts, *options)]
+
+    monkeypatch.setattr(_continuation, "native_runs", unconverged)
+    monkeypatch.setattr(_continuation._ipopt, "available", lambda: False)
+    randoms = _continuation.random_starts(p, 3)
+    results = _continuation.solve_level(p, [p.naive_start()], "native", unfollowed=randoms)
+    assert calls == [(4, "signs"), (1, "count")], "only the followed start goes on"
+    assert len(results) == 5 and all(r.method == "native" for r in results)
 
 
 @pytest.mark.slow

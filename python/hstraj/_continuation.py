@@ -171,23 +171,32 @@ LOCAL_SOLVERS = ("native", "ipopt")
 COUNTED = NativeOptions(inertia="count")
 
 
-def solve_level(level: Problem, starts: List[np.ndarray], local: str, extra: Sequence[np.ndarray] = ()) -> List[Run]:
+def solve_level(
+    level: Problem,
+    starts: List[np.ndarray],
+    local: str,
+    extra: Sequence[np.ndarray] = (),
+    unfollowed: Sequence[np.ndarray] = (),
+) -> List[Run]:
     """The level's local solves from `starts`: IPOPT from each, or the native method from
     all of them, the native method with the inertia judged by count (`COUNTED`, up to
     `RANDOM_UP_TO` free knots per interval) from those it did not converge from, and IPOPT
-    (where casadi can be imported) from those neither converged from; and the native method
-    from the `extra` starts, whose results count where they converged (nothing follows
-    them). All first native solves go to the core at once,
-    so that its threads share them out (two calls left a core idle at the end of each). An
-    interrupted run ends the level: the runs so far, it among them."""
+    (where casadi can be imported) from those neither converged from; the native method
+    from the `unfollowed` starts, whose results count as the first ones' but with nothing
+    after them (`randoms_unfollowed`); and the native method from the `extra` starts,
+    whose results count where they converged (nothing follows them either). All
+    first native solves go to the core at once, so that its threads share them out (two
+    calls left a core idle at the end of each). With IPOPT, `unfollowed` are solved as
+    `starts`. An interrupted run ends the level: the runs so far, it among them."""
     if local == "ipopt":
-        return _ipopt_from_each(_ipopt.IpoptSolver(level), starts)
-    solved = native_runs(level, list(starts) + list(extra))
+        return _ipopt_from_each(_ipopt.IpoptSolver(level), [*starts, *unfollowed])
+    solved = native_runs(level, [*starts, *unfollowed, *extra])
     if any(r.interrupted for r, _ in solved):
         return [r for r, _ in solved]
-    mine, theirs = solved[: len(starts)], solved[len(starts) :]
+    followed = len(starts) + len(unfollowed)
+    mine, theirs = solved[: len(starts)], solved[followed:]
     unconverged = [z for z, (_, converged) in zip(starts, mine) if not converged]
-    results = [r for r, _ in mine]
+    results = [r for r, _ in solved[:followed]]
     extras = [r for r, converged in theirs if converged]
     if unconverged and max(level.free_knots) <= RANDOM_UP_TO:
         counted = native_runs(level, unconverged, COUNTED)
@@ -245,6 +254,25 @@ FALLBACK_MAX_ITER = 600
 NATIVE_RANDOM_STARTS = 32
 
 
+def randoms_unfollowed(level: Problem) -> bool:
+    """Whether the level's random starts are solved by the native method alone, and no
+    `NATIVE_RANDOM_STARTS` added: at rest with position limits. There the random starts
+    (`random_starts`: free positions in the via-points' range, but a spline through them
+    leaves the limits between knots) rarely converge (none of 32 on the paper's problem with
+    limits 2 degrees outside at e = 2), so `COUNTED` and IPOPT's fallback followed nearly all
+    of them, to their caps. Measured side by side on 24 problems (the paper's with limits 1,
+    2 and 5 degrees outside, the 18 random free-knot problems of BENCHMARKS.md with limits 5%
+    of each joint's via range outside; e = 1 and 2; BENCHMARKS.md, "Session 17"): in 17% of
+    the old time on the paper's six (97.3 -> 17.0 s) and 28% on the random ones (182.7 ->
+    51.1 s); the same optimum on 23 (to 2e-9, where IPOPT from a random start converged
+    tighter), and on 4 x 6 at e = 2 the old path's 7.941238064 in one of its two runs (its
+    other and the new one: 7.941326053, 1.1e-5 longer: the old path's result there varies
+    from run to run). The native extras never won there; a random start solved natively did
+    (2 x 4 at e = 2, 9e-4 shorter than without it). In motion the extras win with limits too
+    (4 x 6 at e = 1 by 0.5%): there nothing changes."""
+    return level.min_position is not None and level.at_rest
+
+
 def continuation(problem: Problem, base: Run, method: str, local: str = "native") -> Run:
     """The free-knot `problem` solved level by level from `base`, a run of the same
     via-points and limits without free knots, with the `local` solvers at every level (see
@@ -263,11 +291,13 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
             level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
             starts = [level.naive_start()] + [insert_knots(best, level, rule) for rule in INSERTIONS]
             few = max(counts) <= RANDOM_UP_TO
-            if level is problem and few:
-                starts += random_starts(level, RANDOM_STARTS)
-            native_random = level is problem and local == "native" and (few or not level.at_rest)
+            randoms = random_starts(level, RANDOM_STARTS) if level is problem and few else []
+            unfollowed = randoms if randoms_unfollowed(level) else []
+            starts += [] if unfollowed else randoms
+            extras_wanted = not level.at_rest or (few and not randoms_unfollowed(level))
+            native_random = local == "native" and level is problem and extras_wanted
             extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if native_random else ()
-            results = solve_level(level, starts, local, extra)
+            results = solve_level(level, starts, local, extra, unfollowed)
             if level is problem and local == "native":
                 results = polished(level, results)
             if not any(r.feasible or r.interrupted for r in results):
