@@ -106,6 +106,20 @@ def test_a_feasible_result_that_stopped_short_gets_the_fallbacks_until_one_conve
     assert "stopped short" in guarded.message and guarded.success
 
 
+def test_a_feasible_native_continuation_result_passes_even_where_it_stopped(problem, feasible, monkeypatch):
+    # Its last level polished its best already; infeasible, it gets the fallbacks as any.
+    sqp = Calls(scripted(problem, feasible[0]))
+    monkeypatch.setattr(_strategies, "solve_sqp", sqp)
+    stopped = dataclasses.replace(
+        scripted(problem, feasible[1], method="auto", status=Status.STOPPED), settings={"local_solver": "native"}
+    )
+    assert _strategies.within_position_limits(problem, stopped) is stopped and not sqp.calls
+    outside = dataclasses.replace(stopped, x=problem.naive_start())
+    assert not outside.feasible
+    guarded = _strategies.within_position_limits(problem, outside)
+    assert len(sqp.calls) == 1 and guarded.feasible
+
+
 def test_search_and_polish_keeps_the_better_point_and_reports_the_polish(feasible, monkeypatch):
     problem = hstraj.paper_problem()
     best = hstraj.solve(problem).x

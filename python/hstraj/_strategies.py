@@ -149,9 +149,19 @@ def within_position_limits(problem: Problem, result: Run) -> Run:
     A feasible result where SLSQP stopped short ("Singular matrix E" again) gets the same
     fallbacks, until one converges: on the Panda problem SLSQP from the search's point
     stalled at a feasible 7162 s motion with one BLAS thread (and at an infeasible 15.09 s
-    with two), where the fallbacks reach 9.374 s. An interrupted run passes untouched, and
-    an interrupted fallback ends the fallbacks (the best point so far, interrupted)."""
-    if problem.min_position is None or result.interrupted or (result.feasible and result.status != Status.STOPPED):
+    with two), where the fallbacks reach 9.374 s. Not a feasible result of the native
+    free-knot continuation, though, stopped or not: its last level's portfolio ended with the
+    native method again from its best point (`_continuation.polished`), and of 24 free-knot
+    problems with position limits (BENCHMARKS.md, "Session 17") the fallbacks ran on one,
+    2 x 8 at e = 2, for 17.6 s of its 24.5 s and 2.3e-7 of its total time. An interrupted run
+    passes untouched, and an interrupted fallback ends the fallbacks (the best point so far,
+    interrupted)."""
+    polished = result.settings.get("local_solver") == "native"
+    if (
+        problem.min_position is None
+        or result.interrupted
+        or (result.feasible and (result.status != Status.STOPPED or polished))
+    ):
         return result
     stopped_short = result.feasible
 
