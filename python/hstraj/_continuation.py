@@ -205,7 +205,7 @@ def solve_level(
             return results + extras
         unconverged = [z for z, (_, converged) in zip(unconverged, counted) if not converged]
     if unconverged and _ipopt.available():
-        fallback = _ipopt.IpoptSolver(level, _ipopt.IpoptOptions(max_iter=FALLBACK_MAX_ITER))
+        fallback = _ipopt.IpoptSolver(level, FALLBACK_OPTIONS)
         results += _ipopt_from_each(fallback, unconverged)
     return results + extras
 
@@ -239,6 +239,17 @@ def _ipopt_from_each(solver: "_ipopt.IpoptSolver", starts: Sequence[np.ndarray])
 #: core's formulation"). The solves that reached IPOPT's own cap of 1000 there never ended
 #: better than the level's best, and were a quarter of the default's time on those problems.
 FALLBACK_MAX_ITER = 600
+
+#: IPOPT's options where it follows the native method: `FALLBACK_MAX_ITER`, and no wall-time
+#: cap (IPOPT's own default, 1e20 s), so that the level's result does not depend on the
+#: machine's load. With `_ipopt.MAX_WALL_TIME`'s cap (2 s plus 5 ms per variable), on the
+#: loaded 2-core VM of session 17, the paper's problem with limits 2 degrees outside at e = 2
+#: ended at 7.982623195 in two runs and at 7.982639253 in two others (two of its four
+#: fallback solves stopped by the cap, at 474 and 487 iterations, in one of them), and the
+#: random 4 x 6 at e = 2 with limits at three different values; without the cap, the same
+#: in every run. On 46 free-knot problems (BENCHMARKS.md, "Session 17") one run each with
+#: and without the cap gave the same results, in 92.7 and 81.5 s in all (the load's noise).
+FALLBACK_OPTIONS = _ipopt.IpoptOptions(max_iter=FALLBACK_MAX_ITER, max_wall_time=1e20, wall_time_per_variable=0.0)
 
 #: Random starts the native path adds at the last level: extra chances at a better local
 #: optimum, solved by the native method alone (where it does not converge no IPOPT follows).
