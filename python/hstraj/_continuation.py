@@ -269,9 +269,9 @@ def randoms_unfollowed(level: Problem) -> bool:
     """Whether the level's random starts are solved by the native method alone, and no
     `NATIVE_RANDOM_STARTS` added: at rest with position limits. There the random starts
     (`random_starts`: free positions in the via-points' range, but a spline through them
-    leaves the limits between knots) rarely converge (none of 32 on the paper's problem with
-    limits 2 degrees outside at e = 2), so `COUNTED` and IPOPT's fallback followed nearly all
-    of them, to their caps. Measured side by side on 24 problems (the paper's with limits 1,
+    leaves the limits between knots) rarely converge (none of the 38, the 6 and the 32 extras,
+    on the paper's problem with limits 2 degrees outside at e = 2), so `COUNTED` and IPOPT's
+    fallback followed nearly all of them, to their caps. Measured side by side on 24 problems (the paper's with limits 1,
     2 and 5 degrees outside, the 18 random free-knot problems of BENCHMARKS.md with limits 5%
     of each joint's via range outside; e = 1 and 2; BENCHMARKS.md, "Session 17"): in 17% of
     the old time on the paper's six (97.3 -> 17.0 s) and 28% on the random ones (182.7 ->
