@@ -147,12 +147,12 @@ def interrupted_as(
 #: `_native.NATIVE_VARIABLES`; then `COUNTED` from the starts it converged from in neither,
 #: and IPOPT, where casadi can be imported, from those that still did not converge; and at
 #: the last level `NATIVE_RANDOM_STARTS` more, native only, where that constant says; then
-#: `polished`) or "ipopt" (IPOPT from every start: `method="ipopt"`). Measured side by side (BENCHMARKS.md,
-#: "Native solver"): on the 22 benchmark problems without position limits the native path
-#: reached the IPOPT path's optimum on all and beat it by 0.35% on one, in 36.1 s in all
-#: against 41.5 s (faster on 16); with position limits, which it holds exactly between
-#: knots, it found motions up to 49% shorter (the paper's problem, limits 2 degrees outside
-#: the via-points, e = 1: 8.141 s against 15.540 s).
+#: `polished`) or "ipopt" (IPOPT from every start: `method="ipopt"`). Measured side by side
+#: (BENCHMARKS.md, "Native solver"): on the 22 benchmark problems without position limits
+#: the native path reached the IPOPT path's optimum on all and beat it by 0.35% on one, in
+#: 36.1 s in all against 41.5 s (faster on 16); with position limits, which it holds exactly
+#: between knots, it found motions up to 49% shorter (the paper's problem, limits 2 degrees
+#: outside the via-points, e = 1: 8.141 s against 15.540 s).
 LOCAL_SOLVERS = ("native", "ipopt")
 
 
@@ -184,10 +184,10 @@ def solve_level(
     (where casadi can be imported) from those neither converged from; the native method
     from the `unfollowed` starts, whose results count as the first ones' but with nothing
     after them (`randoms_unfollowed`); and the native method from the `extra` starts,
-    whose results count where they converged (nothing follows them either). All
-    first native solves go to the core at once, so that its threads share them out (two
-    calls left a core idle at the end of each). With IPOPT, `unfollowed` are solved as
-    `starts`. An interrupted run ends the level: the runs so far, it among them."""
+    whose results count where they converged (nothing follows them either). All first
+    native solves go to the core at once, so that its threads share them out (two calls
+    left a core idle at the end of each). With IPOPT, `unfollowed` are solved as `starts`.
+    An interrupted run ends the level: the runs so far, it among them."""
     if local == "ipopt":
         return _ipopt_from_each(_ipopt.IpoptSolver(level), [*starts, *unfollowed])
     solved = native_runs(level, [*starts, *unfollowed, *extra])
@@ -269,18 +269,18 @@ def randoms_unfollowed(level: Problem) -> bool:
     """Whether the level's random starts are solved by the native method alone, and no
     `NATIVE_RANDOM_STARTS` added: at rest with position limits. There the random starts
     (`random_starts`: free positions in the via-points' range, but a spline through them
-    leaves the limits between knots) rarely converge (none of the 38, the 6 and the 32 extras,
-    on the paper's problem with limits 2 degrees outside at e = 2), so `COUNTED` and IPOPT's
-    fallback followed nearly all of them, to their caps. Measured side by side on 24 problems (the paper's with limits 1,
-    2 and 5 degrees outside, the 18 random free-knot problems of BENCHMARKS.md with limits 5%
-    of each joint's via range outside; e = 1 and 2; BENCHMARKS.md, "Session 17"): in 17% of
-    the old time on the paper's six (97.3 -> 17.0 s) and 28% on the random ones (182.7 ->
-    51.1 s); the same optimum on 23 (to 2e-9, where IPOPT from a random start converged
-    tighter), and on 4 x 6 at e = 2 the old path's 7.941238064 in one of its two runs (its
-    other and the new one: 7.941326053, 1.1e-5 longer: the old path's result there varies
-    from run to run). The native extras never won there; a random start solved natively did
-    (2 x 4 at e = 2, 9e-4 shorter than without it). In motion the extras win with limits too
-    (4 x 6 at e = 1 by 0.5%): there nothing changes."""
+    leaves the limits between knots) rarely converge (none of the 38, the 6 and the 32
+    extras, on the paper's problem with limits 2 degrees outside at e = 2), so `COUNTED`
+    and IPOPT's fallback followed nearly all of them, to their caps. Measured side by side
+    on 24 problems (the paper's with limits 1, 2 and 5 degrees outside, the 18 random
+    free-knot problems of BENCHMARKS.md with limits 5% of each joint's via range outside;
+    e = 1 and 2; BENCHMARKS.md, "Session 17"): in 17% of the old time on the paper's six
+    (97.3 -> 17.0 s) and 28% on the random ones (182.7 -> 51.1 s); the same optimum on 23
+    (to 2e-9, where IPOPT from a random start converged tighter); on 4 x 6 at e = 2 the old
+    path's result varied from run to run (IPOPT's wall-time cap, since removed:
+    `FALLBACK_OPTIONS`). The native extras never won there; a random start solved natively
+    did (2 x 4 at e = 2, 9e-4 shorter than without it). In motion the extras win with limits
+    too (4 x 6 at e = 1 by 0.5%): there nothing changes."""
     return level.min_position is not None and level.at_rest
 
 
