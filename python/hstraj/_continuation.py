@@ -247,7 +247,7 @@ FALLBACK_MAX_ITER = 600
 #: ended at 7.982623195 in two runs and at 7.982639253 in two others (two of its four
 #: fallback solves stopped by the cap, at 474 and 487 iterations, in one of them), and the
 #: random 4 x 6 at e = 2 with limits at three different values; without the cap, the same
-#: in every run. On 46 free-knot problems (BENCHMARKS.md, "Session 17") one run each with
+#: in each of two runs. On 46 free-knot problems (BENCHMARKS.md, "Session 17") one run each with
 #: and without the cap gave the same results, in 92.7 and 81.5 s in all (the load's noise).
 FALLBACK_OPTIONS = _ipopt.IpoptOptions(max_iter=FALLBACK_MAX_ITER, max_wall_time=1e20, wall_time_per_variable=0.0)
 
