@@ -222,7 +222,7 @@ def test_the_inertia_by_count_follows_where_the_default_solves_did_not_converge(
 
     def native_runs(problem, zs, options=None):
         options = options or _continuation.NativeOptions()
-        calls.append((options.inertia, len(zs)))
+        calls.append((options.inertia, len(zs), options.max_iterations))
         runs = real(problem, zs, options)
         # The first start "did not converge" with the signs; with the count it did.
         return [(r, converged and not (options.inertia == "signs" and k == 0)) for k, (r, converged) in enumerate(runs)]
@@ -232,7 +232,9 @@ def test_the_inertia_by_count_follows_where_the_default_solves_did_not_converge(
     monkeypatch.setattr(_ipopt, "available", lambda: True)
     runs = _continuation.solve_level(level, starts, "native")
     if e <= _continuation.RANDOM_UP_TO:
-        assert calls == [("signs", 2), ("count", 1)] and len(runs) == 3 and ipopt_starts == []
+        # With IPOPT's iteration cap: measured, a native iteration costs a tenth of IPOPT's.
+        counted = ("count", 1, _continuation.FALLBACK_MAX_ITER)
+        assert calls == [("signs", 2, None), counted] and len(runs) == 3 and ipopt_starts == []
         assert "inertia by count" in runs[2].message
     else:
-        assert calls == [("signs", 2)] and len(ipopt_starts) == 1
+        assert calls == [("signs", 2, None)] and len(ipopt_starts) == 1

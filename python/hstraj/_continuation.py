@@ -156,6 +156,13 @@ def interrupted_as(
 LOCAL_SOLVERS = ("native", "ipopt")
 
 
+#: IPOPT's iterations per solve where it follows the native method (a tenth of them need
+#: more than 150, and from such starts IPOPT converges in 42 to 569; measured on the 22
+#: benchmark problems and the paper's with position limits, BENCHMARKS.md "IPOPT on the
+#: core's formulation"). The solves that reached IPOPT's own cap of 1000 there never ended
+#: better than the level's best, and were a quarter of the default's time on those problems.
+FALLBACK_MAX_ITER = 600
+
 #: The native method with each KKT factorization's inertia judged by count, not by each
 #: pivot's sign (`kkt::InertiaTest`: the signs ask for a Hessian regularization wherever the
 #: elimination order meets a pivot of the other sign, and on some problems a solve then
@@ -167,8 +174,16 @@ LOCAL_SOLVERS = ("native", "ipopt")
 #: of 921 on a third; where it does not converge IPOPT follows as before. Up to
 #: `RANDOM_UP_TO` free knots per interval, as the random starts: beyond, on those problems,
 #: it improved on nothing and cost the paper's problem at e = 4 a quarter of a second (its
-#: solves from the one start left reached the cap).
-COUNTED = NativeOptions(inertia="count")
+#: solves from the one start left reached the cap). With IPOPT's fallback's iteration cap
+#: (`FALLBACK_MAX_ITER`, 600, against the native default's 150; a native iteration costs
+#: about a tenth of IPOPT's: 0.8 against 7.8 ms on the paper's problem with limits 2 degrees
+#: outside at e = 2, 503 variables, measured): on 46 free-knot problems (the paper's at e = 1..4,
+#: its six position-limit cases, the 18 random ones with and without limits; two rounds each,
+#: alternating; BENCHMARKS.md "Session 17") 94.0 -> 67.6 s in all (2 x 8 at e = 2 5.6 ->
+#: 2.4 s, with limits 6.1 -> 1.6 s and 1.5e-7 shorter; 4 x 6 at e = 2 6.3 -> 3.0 s and
+#: 1.8e-9 longer, 7.894279177 against IPOPT's 7.894279163; 7 x 6 at e = 2 with limits
+#: 3.4e-10 longer); the other 43 the same.
+COUNTED = NativeOptions(inertia="count", max_iterations=FALLBACK_MAX_ITER)
 
 
 def solve_level(
@@ -232,13 +247,6 @@ def _ipopt_from_each(solver: "_ipopt.IpoptSolver", starts: Sequence[np.ndarray])
             break
     return runs
 
-
-#: IPOPT's iterations per solve where it follows the native method (a tenth of them need
-#: more than 150, and from such starts IPOPT converges in 42 to 569; measured on the 22
-#: benchmark problems and the paper's with position limits, BENCHMARKS.md "IPOPT on the
-#: core's formulation"). The solves that reached IPOPT's own cap of 1000 there never ended
-#: better than the level's best, and were a quarter of the default's time on those problems.
-FALLBACK_MAX_ITER = 600
 
 #: IPOPT's options where it follows the native method: `FALLBACK_MAX_ITER`, and no wall-time
 #: cap (IPOPT's own default, 1e20 s), so that the level's result does not depend on the
