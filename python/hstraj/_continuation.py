@@ -311,9 +311,11 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
             starts = [level.naive_start()] + [insert_knots(best, level, rule) for rule in INSERTIONS]
             few = max(counts) <= RANDOM_UP_TO
             randoms = random_starts(level, RANDOM_STARTS) if level is problem and few else []
-            unfollowed = randoms if randoms_unfollowed(level) else []
-            starts += [] if unfollowed else randoms
-            extras_wanted = not level.at_rest or (few and not randoms_unfollowed(level))
+            alone = randoms_unfollowed(level)
+            unfollowed = randoms if alone else []
+            if not alone:
+                starts += randoms
+            extras_wanted = not level.at_rest or (few and not alone)
             native_random = local == "native" and level is problem and extras_wanted
             extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if native_random else ()
             results = solve_level(level, starts, local, extra, unfollowed)
