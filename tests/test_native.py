@@ -208,14 +208,22 @@ def continuation_start_of(problem):
     return insert_knots(base, problem)
 
 
-@pytest.mark.parametrize("e", [2, 3])
-def test_the_inertia_by_count_follows_where_the_default_solves_did_not_converge(e, monkeypatch):
+@pytest.mark.parametrize(
+    "e, moving, counted_converges",
+    [(2, False, True), (3, False, True), (3, False, False), (2, True, True), (3, True, True)],
+)
+def test_the_inertia_by_count_follows_where_the_default_did_not_converge(e, moving, counted_converges, monkeypatch):
     """A level's starts that no native solve converged from are solved again with the inertia
-    judged by count (`_continuation.COUNTED`), up to `RANDOM_UP_TO` free knots per interval;
-    IPOPT follows only from those that still did not converge."""
+    judged by count (`_continuation.COUNTED`): at rest at every free-knot count, in motion up
+    to `RANDOM_UP_TO` per interval (`counted_follows`; measured, beyond it cost optima in
+    motion); IPOPT follows from those that still did not converge."""
     from hstraj import _continuation, _ipopt
 
-    level = hstraj.paper_problem().with_free_knots(e)
+    paper = hstraj.paper_problem()
+    start = {"start_velocity": 0.1 * paper.max_velocity} if moving else {}
+    level = hstraj.Problem(
+        paper.waypoints, paper.max_velocity, paper.max_acceleration, paper.max_jerk, free_knots=e, **start
+    )
     starts = [level.naive_start(), level.naive_start() * 1.1]
     calls, ipopt_starts = [], []
     real = _continuation.native_runs
@@ -224,17 +232,21 @@ def test_the_inertia_by_count_follows_where_the_default_solves_did_not_converge(
         options = options or _continuation.NativeOptions()
         calls.append((options.inertia, len(zs), options.max_iterations))
         runs = real(problem, zs, options)
-        # The first start "did not converge" with the signs; with the count it did.
-        return [(r, converged and not (options.inertia == "signs" and k == 0)) for k, (r, converged) in enumerate(runs)]
+        # The first start "did not converge" with the signs; with the count as given.
+        if options.inertia == "count":
+            return [(r, counted_converges) for r, _ in runs]
+        return [(r, converged and k != 0) for k, (r, converged) in enumerate(runs)]
 
     monkeypatch.setattr(_continuation, "native_runs", native_runs)
     monkeypatch.setattr(_continuation, "_ipopt_from_each", lambda solver, zs: ipopt_starts.extend(zs) or [])
     monkeypatch.setattr(_ipopt, "available", lambda: True)
     runs = _continuation.solve_level(level, starts, "native")
-    if e <= _continuation.RANDOM_UP_TO:
-        # With IPOPT's iteration cap: measured, a native iteration costs a tenth of IPOPT's.
-        counted = ("count", 1, _continuation.FALLBACK_MAX_ITER)
-        assert calls == [("signs", 2, None), counted] and len(runs) == 3 and ipopt_starts == []
-        assert "inertia by count" in runs[2].message
-    else:
-        assert calls == [("signs", 2, None)] and len(ipopt_starts) == 1
+    if moving and e > _continuation.RANDOM_UP_TO:
+        assert calls == [("signs", 2, None)] and len(runs) == 2
+        assert [list(z) for z in ipopt_starts] == [list(starts[0])]
+        return
+    # With IPOPT's iteration cap: measured, a native iteration costs a tenth of IPOPT's.
+    counted = ("count", 1, _continuation.FALLBACK_MAX_ITER)
+    assert calls == [("signs", 2, None), counted] and len(runs) == 3
+    assert "inertia by count" in runs[2].message
+    assert [list(z) for z in ipopt_starts] == ([] if counted_converges else [list(starts[0])])

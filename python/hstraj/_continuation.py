@@ -167,23 +167,36 @@ FALLBACK_MAX_ITER = 600
 #: pivot's sign (`kkt::InertiaTest`: the signs ask for a Hessian regularization wherever the
 #: elimination order meets a pivot of the other sign, and on some problems a solve then
 #: crawls to the iteration cap): from the starts the default's native solves did not converge
-#: from, before IPOPT. Measured on those starts of 28 problems (the 22 benchmark problems and
-#: the paper's with position limits; BENCHMARKS.md, "Session 16"): where it converged its
-#: best was IPOPT's to 1.6e-10 or below (2 x 8 at e = 2: 8.780483686 against 8.780483712),
-#: and it spares IPOPT 846 of 846 iterations on one problem, 2,092 of 3,779 on another, 797
-#: of 921 on a third; where it does not converge IPOPT follows as before. Up to
-#: `RANDOM_UP_TO` free knots per interval, as the random starts: beyond, on those problems,
-#: it improved on nothing and cost the paper's problem at e = 4 a quarter of a second (its
-#: solves from the one start left reached the cap). With IPOPT's fallback's iteration cap
-#: (`FALLBACK_MAX_ITER`, 600, against the native default's 150; a native iteration costs
-#: about a tenth of IPOPT's: 0.8 against 7.8 ms on the paper's problem with limits 2 degrees
-#: outside at e = 2, 503 variables, measured): on 46 free-knot problems (the paper's at e = 1..4,
-#: its six position-limit cases, the 18 random ones with and without limits; two rounds each,
-#: alternating; BENCHMARKS.md "Session 17") 94.0 -> 67.6 s in all (2 x 8 at e = 2 5.6 ->
-#: 2.4 s, with limits 6.1 -> 1.6 s and 1.5e-7 shorter; 4 x 6 at e = 2 6.3 -> 3.0 s and
-#: 1.8e-9 longer, 7.894279177 against IPOPT's 7.894279163; 7 x 6 at e = 2 with limits
-#: 3.4e-10 longer); the other 43 the same.
+#: from, before IPOPT (where `counted_follows`). Measured on those starts of 28 problems
+#: (the 22 benchmark problems and the paper's with position limits; BENCHMARKS.md, "Session
+#: 16"): where it converged its best was IPOPT's to 1.6e-10 or below (2 x 8 at e = 2:
+#: 8.780483686 against 8.780483712), and it spares IPOPT 846 of 846 iterations on one
+#: problem, 2,092 of 3,779 on another, 797 of 921 on a third; where it does not converge
+#: IPOPT follows as before. With IPOPT's fallback's iteration cap (`FALLBACK_MAX_ITER`, 600, against the
+#: native default's 150; a native iteration costs about a tenth of IPOPT's: 0.8 against 7.8
+#: ms on the paper's problem with limits 2 degrees outside at e = 2, 503 variables,
+#: measured): on 46 free-knot problems (the paper's at e = 1..4, its six position-limit cases,
+#: the 18 random ones with and without limits; two rounds each, alternating; BENCHMARKS.md
+#: "Session 17") 94.0 -> 67.6 s in all (2 x 8 at e = 2 5.6 -> 2.4 s, with limits 6.1 -> 1.6
+#: s and 1.5e-7 shorter; 4 x 6 at e = 2 6.3 -> 3.0 s and 1.8e-9 longer, 7.894279177 against
+#: IPOPT's 7.894279163; 7 x 6 at e = 2 with limits 3.4e-10 longer); the other 43 the same.
 COUNTED = NativeOptions(inertia="count", max_iterations=FALLBACK_MAX_ITER)
+
+
+def counted_follows(level: Problem) -> bool:
+    """Whether `COUNTED` follows the level's unconverged native solves: at rest at every
+    free-knot count, in motion up to `RANDOM_UP_TO` per interval. While its cap was 150 it
+    was held to `RANDOM_UP_TO` everywhere (beyond, it improved on nothing and cost the
+    paper's problem at e = 4 a quarter of a second). With the cap of 600, measured one run
+    each, old and new (BENCHMARKS.md, "Session 18"): at rest, on the paper's problem and the 9
+    random shapes at e = 3 and 4, 163.8 -> 87.2 s in all (IPOPT's fallback 149.6 -> 64.0 s;
+    the paper's e = 4 1.39 -> 0.74 s, its one IPOPT solve spared), the same optimum on 17 and
+    shorter on 3 (4 x 6 at e = 3 and 4 by 3.1e-4 and 3.4e-4 s, 6 x 8 at e = 4 by 1.0e-4 s);
+    with position limits at e = 3 (the paper's 2 degrees outside, the 9 shapes 5% outside)
+    the same on all 10 (to 2e-9 s); but in motion at e = 3 (the 9 shapes with random end
+    states) longer on 2 of 9 (4 x 6 by 1.6%, 9.609593 -> 9.767489 s, where a start it
+    converged from at a worse optimum no longer went on to IPOPT; 7 x 6 by 1.5e-4 s)."""
+    return level.at_rest or max(level.free_knots) <= RANDOM_UP_TO
 
 
 def solve_level(
@@ -194,8 +207,8 @@ def solve_level(
     unfollowed: Sequence[np.ndarray] = (),
 ) -> List[Run]:
     """The level's local solves from `starts`: IPOPT from each, or the native method from
-    all of them, the native method with the inertia judged by count (`COUNTED`, up to
-    `RANDOM_UP_TO` free knots per interval) from those it did not converge from, and IPOPT
+    all of them, the native method with the inertia judged by count (`COUNTED`, where
+    `counted_follows`) from those it did not converge from, and IPOPT
     (where casadi can be imported) from those neither converged from; the native method
     from the `unfollowed` starts, whose results count as the first ones' but with nothing
     after them (`randoms_unfollowed`); and the native method from the `extra` starts,
@@ -213,7 +226,7 @@ def solve_level(
     unconverged = [z for z, (_, converged) in zip(starts, mine) if not converged]
     results = [r for r, _ in solved[:followed]]
     extras = [r for r, converged in theirs if converged]
-    if unconverged and max(level.free_knots) <= RANDOM_UP_TO:
+    if unconverged and counted_follows(level):
         counted = native_runs(level, unconverged, COUNTED)
         results += [r for r, _ in counted]
         if any(r.interrupted for r, _ in counted):
