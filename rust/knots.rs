@@ -32,16 +32,15 @@ impl Insertion {
         }
     }
 
-    /// The knot index `k` of the sub-interval `[k, k + 1]` to split, between knots `first`
-    /// and `last` of `times`.
-    fn choose(self, times: &[f64], first: usize, last: usize) -> usize {
+    /// The index of the sub-interval to split among `intervals` (a via-interval's, in order).
+    fn choose(self, intervals: &[f64]) -> usize {
         match self {
-            Insertion::First => first,
-            Insertion::Last => last - 1,
+            Insertion::First => 0,
+            Insertion::Last => intervals.len() - 1,
             Insertion::Longest => {
-                let mut best = first;
-                for k in first + 1..last {
-                    if times[k + 1] - times[k] > times[best + 1] - times[best] {
+                let mut best = 0;
+                for (k, &h) in intervals.iter().enumerate().skip(1) {
+                    if h > intervals[best] {
                         best = k;
                     }
                 }
@@ -49,6 +48,19 @@ impl Insertion {
             }
         }
     }
+}
+
+/// How the target's intervals are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Intervals {
+    /// The source's, each split one in exact halves: the same motion to the bit's worth.
+    Halved,
+    /// Differences of the knot times (the source's cumulative times, the new knots' at their
+    /// sub-interval's middle): each interval within about 1e-12 of `Halved`'s. Where knots
+    /// have nearly merged that rounding moves the spline measurably (past a limit by 6.6e-7,
+    /// measured), and yet as the free-knot continuation's starts these measured better than
+    /// the exact ones (BENCHMARKS.md, "Session 18"), which is why they stay its starts.
+    FromKnotTimes,
 }
 
 /// A knot of the target: one of the source's (its index), or the `row`-th inserted.
@@ -71,13 +83,14 @@ fn allowed_span(vias: &[usize], n_knots: usize, interval: usize) -> (usize, usiz
 /// `intervals` and `free` (its free positions, `&[]` for the defaults): `target` must have
 /// the same via-points and joints and at least as many free knots in every via-interval;
 /// each knot it has more splits the sub-interval `rule` picks, at the middle, at the
-/// motion's position there.
+/// motion's position there; the target's intervals as `how` says.
 pub fn insert_knots(
     source: &Problem,
     intervals: &[f64],
     free: &[f64],
     target: &Problem,
     rule: Insertion,
+    how: Intervals,
 ) -> Result<Vec<f64>> {
     let mismatch = |reason: &str| HstrajError::Mismatch { quantity: "target", reason: reason.into() };
     if target.n_joints() != source.n_joints()
@@ -107,26 +120,38 @@ pub fn insert_knots(
     // knots, and minutes for the largest targets `Problem` accepts.) Consecutive spans share
     // their via-point, kept once.
     let mut out_times = vec![times[0]];
+    let mut out_intervals = vec![intervals[0]];
     let mut out_knots = vec![Knot::Source(0)];
     let mut inserted: Vec<f64> = Vec::new();
     for interval in 0..want.len() {
         let (first, last) = allowed_span(&vias, kinds.len(), interval);
         let mut local_times = times[first..=last].to_vec();
+        let mut local_intervals = intervals[first..last].to_vec();
         let mut local_knots: Vec<Knot> = (first..=last).map(Knot::Source).collect();
         for _ in have[interval]..want[interval] {
-            let k = rule.choose(&local_times, 0, local_times.len() - 1);
+            let k = match how {
+                Intervals::Halved => rule.choose(&local_intervals),
+                Intervals::FromKnotTimes => {
+                    rule.choose(&local_times.windows(2).map(|w| w[1] - w[0]).collect::<Vec<_>>())
+                }
+            };
             let t = 0.5 * (local_times[k] + local_times[k + 1]);
             trajectory.at_time(t, &mut states)?;
             local_times.insert(k + 1, t);
+            let half = 0.5 * local_intervals[k];
+            local_intervals[k] = half;
+            local_intervals.insert(k + 1, half);
             local_knots.insert(k + 1, Knot::Inserted(inserted.len() / nj));
             inserted.extend(states.iter().map(|s| s.position));
         }
         let skip = usize::from(interval > 0);
         out_times.extend_from_slice(&local_times[skip..]);
+        out_intervals.extend_from_slice(&local_intervals);
         out_knots.extend_from_slice(&local_knots[skip..]);
     }
     let end = kinds.len() - 1;
     out_times.push(times[end]);
+    out_intervals.push(intervals[end - 1]);
     out_knots.push(Knot::Source(end));
     let layout_agrees = out_knots.len() == target.knot_kinds().len()
         && out_knots.iter().zip(target.knot_kinds()).all(|(mine, theirs)| match (mine, theirs) {
@@ -138,7 +163,10 @@ pub fn insert_knots(
     if !layout_agrees {
         return Err(mismatch("its knots do not lay out as the motion's with the new ones inserted (a bug)"));
     }
-    let mut out: Vec<f64> = out_times.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut out = match how {
+        Intervals::Halved => out_intervals,
+        Intervals::FromKnotTimes => out_times.windows(2).map(|w| w[1] - w[0]).collect(),
+    };
     for (kind, knot) in target.knot_kinds().iter().zip(&out_knots) {
         if matches!(kind, KnotKind::Free(_)) {
             out.extend_from_slice(match *knot {

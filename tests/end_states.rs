@@ -187,7 +187,15 @@ fn the_numerical_time_scale_is_feasible_and_a_little_less_is_not() {
 fn knots_inserted_into_a_motion_in_motion_leave_it_unchanged() {
     let (problem, h, _) = cases().remove(2);
     let target = problem.clone().with_free_knots(&vec![1; problem.n_points() - 1]).unwrap();
-    let z = hstraj::knots::insert_knots(&problem, &h, &[], &target, hstraj::knots::Insertion::Longest).unwrap();
+    let z = hstraj::knots::insert_knots(
+        &problem,
+        &h,
+        &[],
+        &target,
+        hstraj::knots::Insertion::Longest,
+        hstraj::knots::Intervals::Halved,
+    )
+    .unwrap();
     let (before, after) = (
         Trajectory::new(&problem, &h, &[]).unwrap(),
         Trajectory::new(&target, &z[..target.n_intervals()], &z[target.n_intervals()..]).unwrap(),
@@ -207,6 +215,7 @@ fn knots_inserted_into_a_motion_in_motion_leave_it_unchanged() {
         &[],
         &rest.with_free_knots(&[1, 1, 1]).unwrap(),
         hstraj::knots::Insertion::Longest,
+        hstraj::knots::Intervals::Halved,
     )
     .unwrap_err();
     assert!(error.to_string().contains("end states"), "{error}");

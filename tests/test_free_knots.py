@@ -311,3 +311,40 @@ def test_a_converged_solve_at_the_carried_motion_to_rounding_is_the_levels_resul
     # One unit in the last place longer, it is.
     close = Run(level, z * (1 + 1e-13), method="native", status=Status.CONVERGED, message="converged")
     assert _continuation.solved_unless_shorter([close], kept) is close
+
+
+def test_knot_insertion_halves_the_split_intervals_exactly():
+    """`Problem.insert_knots` keeps this motion's intervals and halves each split one exactly
+    (`knots::Intervals::Halved`), where knots have nearly merged too; the continuation's
+    starts keep the knot times' differences, within 1e-12 of them (measured the better
+    starts), which here round (0.1 + 0.7 - 0.1 is not 0.7)."""
+    p = hstraj.paper_problem()
+    h = np.array([0.1, 0.7, 0.3, 7.39e-4, 0.6])
+    target = p.with_free_knots(1)
+    exact = p.insert_knots(h, None, target)[: target.n_intervals]
+    halves = [0.1, 0.35, 0.35, 0.15, 0.15, 7.39e-4 / 2, 7.39e-4 / 2, 0.6]
+    assert exact.tolist() == halves
+    run = Run(p, h, method="sqp", status=Status.CONVERGED, message="converged")
+    starts = insert_knots(run, target)[: target.n_intervals]
+    assert np.allclose(starts, halves, rtol=1e-12, atol=0) and starts.tolist() != halves
+    assert insert_knots(run, target, exact=True)[: target.n_intervals].tolist() == halves
+
+
+def test_each_level_carries_the_previous_levels_motion_exactly(monkeypatch):
+    """The candidate that keeps a level from ending worse than the one before is the
+    previous level's best with the new knots inserted exactly (`carried`, `insert_knots(...,
+    exact=True)`): with the knot times' rounding, a motion whose knots had nearly merged
+    violated a limit there and ranked below longer solves."""
+    bests, carried = [], []
+    keep = _continuation.solved_unless_shorter
+
+    def spy(results, kept):
+        carried.append(kept.x)
+        bests.append(keep(results, kept))
+        return bests[-1]
+
+    monkeypatch.setattr(_continuation, "solved_unless_shorter", spy)
+    p = hstraj.Problem([[0.0, 0.0], [30.0, -20.0], [10.0, 25.0]], [80, 60], [60, 90], [100, 70], free_knots=2)
+    hstraj.solve(p)
+    assert len(carried) == 2
+    assert np.array_equal(carried[1], insert_knots(bests[0], p, exact=True))

@@ -5,7 +5,7 @@
 //! positions; Harmony Search keeps them in their boxes; zero tolerances are exact passage.
 
 use crate::common::{moved_vias, random_problem, with_moving_ends, with_tolerance};
-use hstraj::knots::{insert_knots, Insertion};
+use hstraj::knots::{insert_knots, Insertion, Intervals};
 use hstraj::paper::paper_problem;
 use hstraj::problem::PositionLimits;
 use hstraj::{ConstraintHandling, Control, Evaluator, HarmonyConfig, HstrajError, Index, Problem, Trajectory};
@@ -120,7 +120,7 @@ fn inserted_knots_keep_the_motion_and_where_it_passes_the_via_points() {
     let target = source.clone().with_free_knots(&[1, 2, 1]).unwrap();
     let h = [0.7, 2.1, 3.0, 1.8, 0.9];
     let vias = moved_vias(&source);
-    let z = insert_knots(&source, &h, &vias, &target, Insertion::Longest).unwrap();
+    let z = insert_knots(&source, &h, &vias, &target, Insertion::Longest, Intervals::Halved).unwrap();
     assert_eq!(z.len(), target.n_variables());
     assert_eq!(&z[z.len() - vias.len()..], &vias[..]);
     let n = target.n_intervals();
@@ -137,7 +137,7 @@ fn inserted_knots_keep_the_motion_and_where_it_passes_the_via_points() {
     }
     // A target with other tolerances is not the same motion's problem.
     let other = with_tolerance(paper_problem(), 0.04, false).with_free_knots(&[1, 2, 1]).unwrap();
-    assert!(insert_knots(&source, &h, &vias, &other, Insertion::Longest).is_err());
+    assert!(insert_knots(&source, &h, &vias, &other, Insertion::Longest, Intervals::Halved).is_err());
 }
 
 #[test]

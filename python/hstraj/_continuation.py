@@ -27,14 +27,18 @@ from ._run import Run, Status, best_of
 from ._sqp import solve_sqp
 
 
-def insert_knots(result: Run, target: Problem, rule: str = "longest") -> np.ndarray:
+def insert_knots(result: Run, target: Problem, rule: str = "longest", exact: bool = False) -> np.ndarray:
     """A decision vector of `target` (the same via-points with more free knots in some
     via-intervals) describing the same motion as `result`: each new knot splits the
     sub-interval `rule` picks (one of `INSERTIONS`) of its via-interval at its middle, at
     the position of the motion there (`Problem.insert_knots`: the core's, `rust/knots.rs`,
-    which owns the knot layout)."""
-    return result.problem.insert_knots(
-        result.intervals, result.free_positions, target, rule, via_positions=result.via_positions
+    which owns the knot layout). Its intervals are differences of the knot times, within
+    about 1e-12 of the exact halves `exact` gives (`knots::Intervals`): as the local solvers'
+    starts these measured better (on 20 problems at rest with 3 and 4 free knots the exact
+    starts ended longer on 9, by up to 2.3e-3 s, and shorter on 1; BENCHMARKS.md "Session
+    18"), while the exact motion is the one `carried` keeps."""
+    return result.problem._inserted(
+        result.intervals, result.free_positions, target, rule, result.via_positions, exact=exact
     )
 
 
@@ -89,7 +93,10 @@ def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List
 
 def carried(level: Problem, z: np.ndarray) -> Run:
     """The previous level's motion with the new knots on it (`z`), as a run of `level`: a
-    candidate of every level, so that no level ends worse than the one before."""
+    candidate of every level, so that no level ends worse than the one before (with the
+    exact insertion, `insert_knots(..., exact=True)`: the knot times' rounding made the
+    random 7 x 6 benchmark problem's optimum at e = 3, carried into e = 4, violate a limit by
+    6.6e-7, and the level ended 1.9e-6 s longer than the one before)."""
     return Run(
         level,
         z,
@@ -343,7 +350,7 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
             # Last, so that a solve's end point as good wins. A guarantee, not a measured
             # gain: session 9's 45-solve digest is identical with it, and no case measured in
             # motion changed (BENCHMARKS.md, "Motions in motion").
-            best = solved_unless_shorter(results, carried(level, starts[1]))
+            best = solved_unless_shorter(results, carried(level, insert_knots(best, level, exact=True)))
             record.append(best.total_time)
     except KeyboardInterrupt:
         # The back ends return a Ctrl-C as an interrupted run; this is one that came in the

@@ -472,15 +472,20 @@ class Problem:
         knots per interval) describing this problem's motion at `intervals` and
         `free_positions` (None for the defaults; and `via_positions`): each knot `target`
         has more splits the sub-interval `rule` picks of its via-interval ("longest",
-        "first" or "last"), at the middle, at the motion's position there. The same motion,
-        so as feasible and as fast: a start for `target`'s local solvers
-        (`solve(target, method="sqp", x0=...)`)."""
+        "first" or "last"), at the middle, at the motion's position there; its intervals are
+        this motion's, each split one in exact halves. The same motion, so as feasible and
+        as fast: a start for `target`'s local solvers (`solve(target, method="sqp", x0=...)`)."""
+        return self._inserted(intervals, free_positions, target, rule, via_positions, exact=True)
+
+    def _inserted(self, intervals, free_positions, target: "Problem", rule: str, via_positions, exact: bool):
+        """`insert_knots`, its intervals halved exactly (`exact`) or as differences of the
+        knot times (`knots::Intervals`: the free-knot continuation's starts)."""
         if not isinstance(target, Problem):
             raise wrong_type(f"target must be an hstraj.Problem, got {type(target).__name__}", "target")
         if not isinstance(rule, str):
             raise wrong_type(f"rule must be a str ('longest', 'first' or 'last'), got {shown(rule)}", "rule")
         positions = self._positions(free_positions, via_positions)
-        return self._core.insert_knots(self._intervals(intervals), positions, target._core, rule)
+        return self._core.insert_knots(self._intervals(intervals), positions, target._core, rule, exact)
 
     def naive_start(self) -> np.ndarray:
         """Equal intervals scaled to the smallest feasible duration (`start_intervals`), with

@@ -22,7 +22,7 @@ use crate::evaluate::Evaluator;
 use crate::harmony::Control;
 use crate::interior::Options;
 use crate::kkt::InertiaTest;
-use crate::knots::{insert_knots, Insertion};
+use crate::knots::{insert_knots, Insertion, Intervals};
 use crate::native;
 use crate::nlp::NlpEvaluator;
 use crate::problem::{KnotKind, Objective, Problem};
@@ -343,8 +343,9 @@ impl CoreProblem {
     /// per interval) describing this problem's motion at `intervals` and `free_positions`:
     /// each knot `target` has more splits the sub-interval `rule` picks ("longest", "first"
     /// or "last" of its via-interval), at the middle, at the motion's position there
-    /// (`knots::insert_knots`).
-    #[pyo3(signature = (intervals, positions, target, rule))]
+    /// (`knots::insert_knots`); its intervals the source's halved exactly, or with `exact`
+    /// false the differences of the knot times (`knots::Intervals`).
+    #[pyo3(signature = (intervals, positions, target, rule, exact = true))]
     fn insert_knots<'py>(
         &self,
         py: Python<'py>,
@@ -352,11 +353,13 @@ impl CoreProblem {
         positions: Option<PyReadonlyArray1<'py, f64>>,
         target: &CoreProblem,
         rule: &str,
+        exact: bool,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let rule = Insertion::from_name(rule).map_err(to_py)?;
         let free = self.free(&positions)?;
         let h = self.intervals("intervals", &intervals)?;
-        let z = insert_knots(&self.problem, h, free, &target.problem, rule).map_err(to_py)?;
+        let how = if exact { Intervals::Halved } else { Intervals::FromKnotTimes };
+        let z = insert_knots(&self.problem, h, free, &target.problem, rule, how).map_err(to_py)?;
         Ok(PyArray1::from_vec(py, z))
     }
 
