@@ -32,15 +32,16 @@ impl Insertion {
         }
     }
 
-    /// The index of the sub-interval to split among `intervals` (a via-interval's, in order).
-    fn choose(self, intervals: &[f64]) -> usize {
+    /// The index of the sub-interval to split among a via-interval's `count`, the `k`-th of
+    /// length `length(k)`.
+    fn choose(self, count: usize, length: impl Fn(usize) -> f64) -> usize {
         match self {
             Insertion::First => 0,
-            Insertion::Last => intervals.len() - 1,
+            Insertion::Last => count - 1,
             Insertion::Longest => {
                 let mut best = 0;
-                for (k, &h) in intervals.iter().enumerate().skip(1) {
-                    if h > intervals[best] {
+                for k in 1..count {
+                    if length(k) > length(best) {
                         best = k;
                     }
                 }
@@ -130,10 +131,8 @@ pub fn insert_knots(
         let mut local_knots: Vec<Knot> = (first..=last).map(Knot::Source).collect();
         for _ in have[interval]..want[interval] {
             let k = match how {
-                Intervals::Halved => rule.choose(&local_intervals),
-                Intervals::FromKnotTimes => {
-                    rule.choose(&local_times.windows(2).map(|w| w[1] - w[0]).collect::<Vec<_>>())
-                }
+                Intervals::Halved => rule.choose(local_intervals.len(), |k| local_intervals[k]),
+                Intervals::FromKnotTimes => rule.choose(local_intervals.len(), |k| local_times[k + 1] - local_times[k]),
             };
             let t = 0.5 * (local_times[k] + local_times[k + 1]);
             trajectory.at_time(t, &mut states)?;

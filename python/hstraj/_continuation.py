@@ -77,9 +77,10 @@ def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List
     """Where no solve of a level ends within the position limits (both interior-point
     methods hold them between knots, on the core's certificates, and neither returns a
     worse point than a feasible start, so this is a safety net): SLSQP from each insertion
-    start in turn until one ends feasible; and those starts themselves,
-    the previous level's motion with the new knots on it, which are feasible whenever that
-    motion was. So a level is never worse than the one before. (SciPy 1.13's SLSQP stopped
+    start in turn until one ends feasible; and those starts themselves, the previous level's
+    motion with the new knots on it (to the knot times' rounding: the exact insertion is
+    every level's candidate anyway, `carried`, so a level is never worse than the one
+    before). (SciPy 1.13's SLSQP stopped
     on "Singular matrix E in LSQ subproblem" from the first start of the paper's problem
     with position limits, at an infeasible point; SciPy 1.16's did not.) Interrupted, the
     SLSQP run ends the list."""
@@ -179,10 +180,10 @@ FALLBACK_MAX_ITER = 600
 #: 16"): where it converged its best was IPOPT's to 1.6e-10 or below (2 x 8 at e = 2:
 #: 8.780483686 against 8.780483712), and it spares IPOPT 846 of 846 iterations on one
 #: problem, 2,092 of 3,779 on another, 797 of 921 on a third; where it does not converge
-#: IPOPT follows as before. With IPOPT's fallback's iteration cap (`FALLBACK_MAX_ITER`, 600, against the
-#: native default's 150; a native iteration costs about a tenth of IPOPT's: 0.8 against 7.8
-#: ms on the paper's problem with limits 2 degrees outside at e = 2, 503 variables,
-#: measured): on 46 free-knot problems (the paper's at e = 1..4, its six position-limit cases,
+#: IPOPT follows as before. With IPOPT's fallback's iteration cap (`FALLBACK_MAX_ITER`, 600,
+#: against the native default's 150; a native iteration costs about a tenth of IPOPT's: 0.8
+#: against 7.8 ms on the paper's problem with limits 2 degrees outside at e = 2, 503
+#: variables, measured): on 46 free-knot problems (the paper's at e = 1..4, its six position-limit cases,
 #: the 18 random ones with and without limits; two rounds each, alternating; BENCHMARKS.md
 #: "Session 17") 94.0 -> 67.6 s in all (2 x 8 at e = 2 5.6 -> 2.4 s, with limits 6.1 -> 1.6
 #: s and 1.5e-7 shorter; 4 x 6 at e = 2 6.3 -> 3.0 s and 1.8e-9 longer, 7.894279177 against
