@@ -64,6 +64,17 @@ pub enum Intervals {
     FromKnotTimes,
 }
 
+impl Intervals {
+    /// The length of sub-interval `k`, between knots `k` and `k + 1` of `times`, whose
+    /// exact lengths are `exact`.
+    fn length(self, times: &[f64], exact: &[f64], k: usize) -> f64 {
+        match self {
+            Intervals::Halved => exact[k],
+            Intervals::FromKnotTimes => times[k + 1] - times[k],
+        }
+    }
+}
+
 /// A knot of the target: one of the source's (its index), or the `row`-th inserted.
 #[derive(Debug, Clone, Copy)]
 enum Knot {
@@ -120,8 +131,7 @@ pub fn insert_knots(
     // every knot made the work grow with the square of the whole path: 0.34 s for 24,000
     // knots, and minutes for the largest targets `Problem` accepts.) Consecutive spans share
     // their via-point, kept once.
-    let mut out_times = vec![times[0]];
-    let mut out_intervals = vec![intervals[0]];
+    let mut out = vec![how.length(times, intervals, 0)];
     let mut out_knots = vec![Knot::Source(0)];
     let mut inserted: Vec<f64> = Vec::new();
     for interval in 0..want.len() {
@@ -130,10 +140,7 @@ pub fn insert_knots(
         let mut local_intervals = intervals[first..last].to_vec();
         let mut local_knots: Vec<Knot> = (first..=last).map(Knot::Source).collect();
         for _ in have[interval]..want[interval] {
-            let k = match how {
-                Intervals::Halved => rule.choose(local_intervals.len(), |k| local_intervals[k]),
-                Intervals::FromKnotTimes => rule.choose(local_intervals.len(), |k| local_times[k + 1] - local_times[k]),
-            };
+            let k = rule.choose(local_intervals.len(), |k| how.length(&local_times, &local_intervals, k));
             let t = 0.5 * (local_times[k] + local_times[k + 1]);
             trajectory.at_time(t, &mut states)?;
             local_times.insert(k + 1, t);
@@ -143,14 +150,11 @@ pub fn insert_knots(
             local_knots.insert(k + 1, Knot::Inserted(inserted.len() / nj));
             inserted.extend(states.iter().map(|s| s.position));
         }
-        let skip = usize::from(interval > 0);
-        out_times.extend_from_slice(&local_times[skip..]);
-        out_intervals.extend_from_slice(&local_intervals);
-        out_knots.extend_from_slice(&local_knots[skip..]);
+        out.extend((0..local_intervals.len()).map(|k| how.length(&local_times, &local_intervals, k)));
+        out_knots.extend_from_slice(&local_knots[usize::from(interval > 0)..]);
     }
     let end = kinds.len() - 1;
-    out_times.push(times[end]);
-    out_intervals.push(intervals[end - 1]);
+    out.push(how.length(times, intervals, end - 1));
     out_knots.push(Knot::Source(end));
     let layout_agrees = out_knots.len() == target.knot_kinds().len()
         && out_knots.iter().zip(target.knot_kinds()).all(|(mine, theirs)| match (mine, theirs) {
@@ -162,10 +166,6 @@ pub fn insert_knots(
     if !layout_agrees {
         return Err(mismatch("its knots do not lay out as the motion's with the new ones inserted (a bug)"));
     }
-    let mut out = match how {
-        Intervals::Halved => out_intervals,
-        Intervals::FromKnotTimes => out_times.windows(2).map(|w| w[1] - w[0]).collect(),
-    };
     for (kind, knot) in target.knot_kinds().iter().zip(&out_knots) {
         if matches!(kind, KnotKind::Free(_)) {
             out.extend_from_slice(match *knot {
