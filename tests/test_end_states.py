@@ -274,6 +274,32 @@ def test_the_remainder_of_a_motion_is_the_same_motion_as_a_start_of_the_continui
         np.testing.assert_allclose(mine.sample(t).velocity, tr.sample(t + cut).velocity, rtol=0, atol=1e-7)
 
 
+def test_the_remainders_intervals_are_the_motions_own_and_their_exact_halves():
+    """Past the cut, the remainder's intervals are the motion's own to the bit, and where the
+    problem has more knots their exact halves (differences of knot times, as before, missed
+    them by rounding: with knots nearly merged the same motion could then miss a limit)."""
+    tr = hstraj.solve(PAPER.with_free_knots(1), "sqp").trajectory
+
+    def exact_pieces(x0, rest, cut_piece):
+        pieces = x0[: rest.n_intervals].tolist()
+        assert sum(pieces) == pytest.approx(tr.duration - cut, rel=1e-14)
+        whole = {*tr.intervals.tolist(), cut_piece}
+        return all(any(p * 2**k in whole for k in range(4)) for p in pieces)
+
+    # In an interval (the rest's first via-interval has an extra knot more than the motion
+    # there: a piece halved), at a knot, and with one more free knot per via-interval.
+    for cut, free_knots in [
+        (0.5 * (tr.knot_times[3] + tr.knot_times[4]), None),
+        (tr.knot_times[4], None),
+        (tr.knot_times[4], 2),
+    ]:
+        rest = hstraj.Problem.continuing(tr, cut)
+        if free_knots is not None:
+            rest = rest.with_free_knots(free_knots)
+        cut_piece = tr.knot_times[4] - cut if cut < tr.knot_times[4] else tr.intervals[4]
+        assert exact_pieces(tr.remainder(cut, rest), rest, cut_piece)
+
+
 def test_the_remainder_needs_the_problem_that_continues_the_motion():
     tr = hstraj.solve(PAPER.with_free_knots(1), "sqp").trajectory
     rest = hstraj.Problem.continuing(tr, 3.0)

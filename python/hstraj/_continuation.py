@@ -77,10 +77,10 @@ def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List
     """Where no solve of a level ends within the position limits (both interior-point
     methods hold them between knots, on the core's certificates, and neither returns a
     worse point than a feasible start, so this is a safety net): SLSQP from each insertion
-    start in turn until one ends feasible; and those starts themselves, the previous level's
-    motion with the new knots on it (to the knot times' rounding: the exact insertion is
-    every level's candidate anyway, `carried`, so a level is never worse than the one
-    before). (SciPy 1.13's SLSQP stopped
+    start in turn until one ends feasible. The previous level's motion itself is every
+    level's candidate anyway (`carried`, the exact insertion: the rounded insertion starts
+    here were candidates too until session 19, the same motion to the knot times'
+    rounding), so a level is never worse than the one before. (SciPy 1.13's SLSQP stopped
     on "Singular matrix E in LSQ subproblem" from the first start of the paper's problem
     with position limits, at an infeasible point; SciPy 1.16's did not.) Interrupted, the
     SLSQP run ends the list."""
@@ -89,7 +89,7 @@ def _feasible_fallback(level: Problem, insertions: Sequence[np.ndarray]) -> List
         results.append(solve_sqp(level, z))
         if results[-1].feasible or results[-1].interrupted:
             break
-    return results + [carried(level, z) for z in insertions]
+    return results
 
 
 def carried(level: Problem, z: np.ndarray) -> Run:

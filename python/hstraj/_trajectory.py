@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, List
 
 import numpy as np
 
@@ -177,29 +177,45 @@ class Trajectory:
                 "there, pass the via-points left and end in its end state (Problem.continuing(trajectory, t))",
                 "problem",
             )
-        kinds = problem.knot_kinds
-        new_vias = np.flatnonzero(kinds == "via")
-        bounds = np.concatenate([[state.time], via_times[remaining]])
-        times = [state.time]
-        for s in range(len(bounds) - 1):
-            inside = [tk for tk in self._knot_times if bounds[s] < tk < bounds[s + 1]]
-            wanted = int(new_vias[s + 1] - new_vias[s] - 1)
-            if len(inside) > wanted:
-                raise invalid(
-                    f"problem has {wanted} knots between its via-points {s} and {s + 1}, fewer than the {len(inside)} "
-                    "this motion has there: give it more free knots",
-                    "problem",
-                )
-            segment = [bounds[s], *inside, bounds[s + 1]]
-            while len(segment) - 2 < wanted:
-                k = int(np.argmax(np.diff(segment)))
-                segment.insert(k + 1, 0.5 * (segment[k] + segment[k + 1]))
-            times.extend(segment[1:])
-        knot_times = np.array(times)
-        free_times = knot_times[kinds == "free"]
+        intervals = self._remaining_intervals(state.time, np.flatnonzero(problem.knot_kinds == "via"))
+        knot_times = state.time + np.concatenate([[0.0], np.cumsum(intervals)])
+        free_times = knot_times[problem.knot_kinds == "free"]
         free_positions = self.sample(free_times).position if free_times.size else None
         via_positions = np.vstack([state.position, self.via_positions[remaining]])
-        return problem.variables(np.diff(knot_times), free_positions, via_positions)
+        return problem.variables(intervals, free_positions, via_positions)
+
+    def _remaining_intervals(self, t: float, new_vias: np.ndarray) -> np.ndarray:
+        """The intervals of the motion after `t` with the knots `remainder`'s problem has
+        (its via knots at `new_vias`): this motion's own intervals, the first cut at `t`,
+        and where a via-interval needs more knots its longest piece halved until it has
+        them. The pieces are the motion's intervals and their exact halves, not differences
+        of knot times: with two knots nearly merged those miss the interval by rounding, and
+        a motion that was within its limits can then miss one (as the core's knot insertion
+        did, `knots::Intervals::Halved`)."""
+        times, kinds = self._knot_times, self._problem.knot_kinds
+        first = int(np.searchsorted(times, t, side="right"))
+        # The first piece: the cut interval's rest (its whole length where `t` is a knot).
+        pieces = [self._intervals[first - 1] if times[first - 1] == t else times[first] - t]
+        out: List[float] = []
+        for k in range(first, times.size):
+            if kinds[k] != "via":
+                pieces.append(self._intervals[k])
+                continue
+            s = int(np.count_nonzero(new_vias <= len(out))) - 1
+            wanted = int(new_vias[s + 1] - new_vias[s] - 1)
+            if len(pieces) - 1 > wanted:
+                raise invalid(
+                    f"problem has {wanted} knots between its via-points {s} and {s + 1}, fewer than the "
+                    f"{len(pieces) - 1} this motion has there: give it more free knots",
+                    "problem",
+                )
+            while len(pieces) - 1 < wanted:
+                longest = int(np.argmax(pieces))
+                half = 0.5 * pieces[longest]
+                pieces[longest : longest + 1] = [half, half]
+            out += pieces
+            pieces = [self._intervals[k]] if k + 1 < times.size else []
+        return np.array(out)
 
     def sample_uniform(self, dt: float) -> Samples:
         """Samples every `dt` seconds from 0, with the end time always included. A `dt` so
