@@ -172,22 +172,24 @@ LOCAL_SOLVERS = ("native", "ipopt")
 FALLBACK_MAX_ITER = 600
 
 #: The native method with each KKT factorization's inertia judged by count, not by each
-#: pivot's sign (`kkt::InertiaTest`: the signs ask for a Hessian regularization wherever the
-#: elimination order meets a pivot of the other sign, and on some problems a solve then
-#: crawls to the iteration cap): from the starts the default's native solves did not converge
-#: from, before IPOPT (where `counted_follows`). Measured on those starts of 28 problems
-#: (the 22 benchmark problems and the paper's with position limits; BENCHMARKS.md, "Session
-#: 16"): where it converged its best was IPOPT's to 1.6e-10 or below (2 x 8 at e = 2:
-#: 8.780483686 against 8.780483712), and it spares IPOPT 846 of 846 iterations on one
-#: problem, 2,092 of 3,779 on another, 797 of 921 on a third; where it does not converge
-#: IPOPT follows as before. With IPOPT's fallback's iteration cap (`FALLBACK_MAX_ITER`, 600,
-#: against the native default's 150; a native iteration costs about a tenth of IPOPT's: 0.8
-#: against 7.8 ms on the paper's problem with limits 2 degrees outside at e = 2, 503
-#: variables, measured): on 46 free-knot problems (the paper's at e = 1..4, its six position-limit cases,
-#: the 18 random ones with and without limits; two rounds each, alternating; BENCHMARKS.md
-#: "Session 17") 94.0 -> 67.6 s in all (2 x 8 at e = 2 5.6 -> 2.4 s, with limits 6.1 -> 1.6
-#: s and 1.5e-7 shorter; 4 x 6 at e = 2 6.3 -> 3.0 s and 1.8e-9 longer, 7.894279177 against
-#: IPOPT's 7.894279163; 7 x 6 at e = 2 with limits 3.4e-10 longer); the other 43 the same.
+#: pivot's sign (`kkt::InertiaTest`: the signs ask for a Hessian regularization wherever
+#: the elimination order meets a pivot of the other sign, and on some problems a solve
+#: then crawls to the iteration cap): from the starts the default's native solves did
+#: not converge from, before IPOPT (where `counted_follows`). Measured on those starts
+#: of 28 problems (the 22 benchmark problems and the paper's with position limits;
+#: BENCHMARKS.md, "Session 16"): where it converged its best was IPOPT's to 1.6e-10 or
+#: below (2 x 8 at e = 2: 8.780483686 against 8.780483712), and it spares IPOPT 846
+#: of 846 iterations on one problem, 2,092 of 3,779 on another, 797 of 921 on a third;
+#: where it does not converge IPOPT follows as before. With IPOPT's fallback's iteration
+#: cap (`FALLBACK_MAX_ITER`, 600, against the native default's 150; a native iteration
+#: costs about a tenth of IPOPT's: 0.8 against 7.8 ms on the paper's problem with limits
+#: 2 degrees outside at e = 2, 503 variables, measured): on 46 free-knot problems (the
+#: paper's at e = 1..4, its six position-limit cases, the 18 random ones with and
+#: without limits; two rounds each, alternating; BENCHMARKS.md "Session 17")
+#: 94.0 -> 67.6 s in all (2 x 8 at e = 2 5.6 -> 2.4 s, with limits 6.1 -> 1.6 s and
+#: 1.5e-7 shorter; 4 x 6 at e = 2 6.3 -> 3.0 s and 1.8e-9 longer, 7.894279177 against
+#: IPOPT's 7.894279163; 7 x 6 at e = 2 with limits 3.4e-10 longer); the other 43 the
+#: same.
 COUNTED = NativeOptions(inertia="count", max_iterations=FALLBACK_MAX_ITER)
 
 
@@ -216,14 +218,14 @@ def solve_level(
 ) -> List[Run]:
     """The level's local solves from `starts`: IPOPT from each, or the native method from
     all of them, the native method with the inertia judged by count (`COUNTED`, where
-    `counted_follows`) from those it did not converge from, and IPOPT
-    (where casadi can be imported) from those neither converged from; the native method
-    from the `unfollowed` starts, whose results count as the first ones' but with nothing
-    after them (`randoms_unfollowed`); and the native method from the `extra` starts,
-    whose results count where they converged (nothing follows them either). All first
-    native solves go to the core at once, so that its threads share them out (two calls
-    left a core idle at the end of each). With IPOPT, `unfollowed` are solved as `starts`.
-    An interrupted run ends the level: the runs so far, it among them."""
+    `counted_follows`) from those it did not converge from, and IPOPT (where casadi can
+    be imported) from those neither converged from; the native method from the
+    `unfollowed` starts, whose results count as the first ones' but with nothing after
+    them (`randoms_unfollowed`); and the native method from the `extra` starts, whose
+    results count where they converged (nothing follows them either). All first native
+    solves go to the core at once, so that its threads share them out (two calls left a
+    core idle at the end of each). With IPOPT, `unfollowed` are solved as `starts`. An
+    interrupted run ends the level: the runs so far, it among them."""
     if local == "ipopt":
         return _ipopt_from_each(_ipopt.IpoptSolver(level), [*starts, *unfollowed])
     solved = native_runs(level, [*starts, *unfollowed, *extra])
