@@ -153,7 +153,8 @@ class Trajectory:
         via-interval as this motion has left there. Its knots are this motion's after `t`,
         with more in the middle of the longest sub-interval where it has more; a knot added
         into a cubic at the cubic's own position leaves the spline unchanged (as
-        `Problem.insert_knots`), so the vector describes the same motion."""
+        `Problem.insert_knots`), so the vector describes the same motion; its intervals are
+        this motion's own (the first cut at `t`) and their exact halves."""
         state = self.state(t)
         source = self._problem
         if not isinstance(problem, type(source)):
