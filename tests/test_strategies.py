@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import hstraj
+from helpers import assert_respects_limits_densely, random_problem
 from hstraj import _hs, _solve, _sqp, _strategies
 from hstraj._result import Result
 from hstraj._run import Run, Status
@@ -275,3 +276,21 @@ def test_a_ctrl_c_while_ipopts_model_is_built_gives_the_start_as_the_result(monk
     result = caught.value.result
     assert result.status == Status.INTERRUPTED and result.feasible and "model" in result.message
     assert result.total_time == pytest.approx(problem.naive_start().sum())
+
+
+def test_the_portfolios_local_solve_is_slsqp_up_to_its_threshold_and_native_beyond():
+    """The default's portfolio (`auto_small`) polishes with SLSQP up to `SLSQP_UP_TO`
+    via-points and with the native long-path solve beyond (faster there, the same optima to
+    its tolerance: BENCHMARKS.md "Session 19"); either way no worse than SLSQP from the naive
+    start, and feasible under dense sampling."""
+    for n_points, solver in [
+        (_strategies.SLSQP_UP_TO, "SLSQP"),
+        (_strategies.SLSQP_UP_TO + 1, "the native long-path solve"),
+    ]:
+        problem = random_problem(30 + n_points, 3, n_points)
+        r = _strategies.auto_small(problem)
+        assert r.success and r.feasible
+        assert_respects_limits_densely(r, samples=20_001)
+        assert r.settings["strategy"] == f"best of {solver} (naive start) and Harmony Search then {solver}"
+        assert r.total_time <= _sqp.solve_sqp(problem).total_time * (1 + 1e-9)
+    assert _solve.AUTO_HS_UP_TO == _strategies.PORTFOLIO_UP_TO > _strategies.SLSQP_UP_TO

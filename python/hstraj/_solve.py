@@ -20,7 +20,7 @@ from ._problem import Problem
 from ._result import Result
 from ._run import LocalOptions, Run
 from ._strategies import (
-    SLSQP_UP_TO,
+    PORTFOLIO_UP_TO,
     also_from,
     auto_small,
     exact_then_within_tolerances,
@@ -34,15 +34,16 @@ from ._strategies import (
 from ._validate import as_flag, as_time_limit
 
 #: The default ("auto"), measured (BENCHMARKS.md): up to `AUTO_HS_UP_TO` via-points, the
-#: better of SLSQP from the naive start and a short Harmony Search
-#: (`_strategies.AUTO_HS_ITERATIONS`) polished by SLSQP; beyond, the native method from the
-#: naive start (`_strategies.solve_long_path`: the same optima as SLSQP to 3e-12 and IPOPT's
-#: or below, 2-8x faster than SLSQP from 17 to 40 via-points and 5-6x faster than IPOPT from
+#: better of the local solve from the naive start and a short Harmony Search
+#: (`_strategies.AUTO_HS_ITERATIONS`) polished by it (`_strategies.auto_small`; the local
+#: solve is SLSQP up to `_strategies.SLSQP_UP_TO` via-points, the native long-path solve
+#: beyond, `_strategies.local_solve`); beyond, the native method from the naive start
+#: alone (`_strategies.solve_long_path`: the same optima as SLSQP to 3e-12 and IPOPT's or
+#: below, 2-8x faster than SLSQP from 17 to 40 via-points and 5-6x faster than IPOPT from
 #: 48 to 256). With Harmony Search settings given, "hybrid", whose polish is the same local
-#: solve (SLSQP, or the long-path solve beyond). One threshold for both, the strategies'
-#: (`_strategies.SLSQP_UP_TO`). With free knots, the continuation from this default's solve
-#: of the spline without them (`_free_knots`).
-AUTO_HS_UP_TO = SLSQP_UP_TO
+#: solve. With free knots, the continuation from this default's solve of the spline
+#: without them (`_free_knots`).
+AUTO_HS_UP_TO = PORTFOLIO_UP_TO
 
 #: The keywords of a Harmony Search (`SearchOptions.KEYWORDS`): the CLI's problem files
 #: take them as keys.
@@ -224,8 +225,8 @@ def solve(
         size, see `AUTO_HS_UP_TO`), "hs" (Harmony Search alone: the paper's method), "sqp"
         (SciPy's SLSQP), "ipopt" (IPOPT on the simultaneous formulation), or "hybrid"
         (Harmony Search, then a local solver). Without free knots "hybrid" polishes the
-        search's best with SLSQP (the native long-path solve beyond `AUTO_HS_UP_TO`
-        via-points). With Harmony Search settings given and no method, "auto" is "hybrid"
+        search's best with SLSQP (the native long-path solve beyond
+        `_strategies.SLSQP_UP_TO` via-points). With Harmony Search settings given and no method, "auto" is "hybrid"
         with those settings. With free knots, "auto", the local methods and "hybrid"
         start from a continuation in the number of free knots (see
         `hstraj._continuation`): "auto" from its own optimum of the spline without free

@@ -21,14 +21,23 @@ from ._problem import Problem
 from ._run import Run, Status, best_of
 from ._sqp import POLISH, solve_sqp
 
-#: Up to `SLSQP_UP_TO` via-points the local solve without free knots is SLSQP's, beyond it
-#: the native long-path solve (`solve_long_path`): the default's from the naive start, and
-#: the polish of a Harmony Search's point. SLSQP's QP grows with the cube of the problem:
-#: from the same search points the long-path polish reached SLSQP's optima to 3e-12 from 17
-#: to 40 via-points and IPOPT's or below (by 2e-11 to 2e-10) from 48 to 256, 1.1-6.8x faster
-#: than either (BENCHMARKS.md, "The hybrid's polish on long paths"). The default's search
-#: without free knots takes `AUTO_HS_ITERATIONS`.
-SLSQP_UP_TO, AUTO_HS_ITERATIONS = 16, 10_000
+#: Up to `SLSQP_UP_TO` via-points the local solve without free knots (`local_solve`) is
+#: SLSQP's, beyond it the native long-path solve (`solve_long_path`): the default's from the
+#: naive start and the polish of a Harmony Search's point. SLSQP's QP grows with the cube of
+#: the problem: from the same search points the long-path polish reached SLSQP's optima to
+#: 3e-12 from 17 to 40 via-points and IPOPT's or below (by 2e-11 to 2e-10) from 48 to 256,
+#: 1.1-6.8x faster than either (BENCHMARKS.md, "The hybrid's polish on long paths"). Session
+#: 19 measured the default's portfolio (`auto_small`) both ways, side by side (BENCHMARKS.md
+#: "Session 19"): on random walks of 6 to 16 via-points (6 joints, 4 each, medians of 5)
+#: the native solve was 1.06-3.5x faster on all 12 from 10 to 16 via-points, at 8 twice as
+#: slow on one of 4 (IPOPT's fallback after a search point it did not converge from), and
+#: SLSQP 1.6x faster on the paper's problem; on 30 default solves of 10 to 16 via-points
+#: (walks at rest and in motion, with position limits, with via tolerances; medians of 3)
+#: faster on 28 (16 x 6 with tolerances 5.1 s -> 93 ms), slower on 2 with position limits
+#: (10 x 6: 51 -> 139 ms, 54 -> 60 ms); the same optima to 3e-11 (its tolerance). The search
+#: without free knots takes `AUTO_HS_ITERATIONS`; it runs up to `PORTFOLIO_UP_TO` via-points
+#: (`_solve.AUTO_HS_UP_TO`).
+SLSQP_UP_TO, PORTFOLIO_UP_TO, AUTO_HS_ITERATIONS = 9, 16, 10_000
 
 
 def stop_here(runs, **replaced) -> Run:
@@ -64,6 +73,21 @@ def solve_long_path(problem: Problem, x0) -> Run:
         fallback = dataclasses.replace(fallback, nit=fallback.nit + result.nit)
         result = stop_here((result, fallback)) if fallback.interrupted else best_of((result, fallback))
     return dataclasses.replace(result, wall_time=time.perf_counter() - began)
+
+
+def local_solve(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed=None) -> Run:
+    """The local solve without free knots from `x0` (the naive start where None): SLSQP up
+    to `SLSQP_UP_TO` via-points, the native long-path solve beyond; `nit` and `nfev` added
+    to its own, `seed` kept."""
+    if problem.n_points <= SLSQP_UP_TO:
+        return solve_sqp(problem, x0, nit=nit, nfev=nfev, seed=seed)
+    solved = solve_long_path(problem, problem.naive_start() if x0 is None else x0)
+    return dataclasses.replace(solved, nit=solved.nit + nit, nfev=solved.nfev + nfev, seed=seed)
+
+
+#: The local solver `local_solve` runs on `problem`, as `auto_small`'s strategy names it.
+def local_solver_name(problem: Problem) -> str:
+    return "SLSQP" if problem.n_points <= SLSQP_UP_TO else "the native long-path solve"
 
 
 def with_free_knots(reached: Run, problem: Problem, method: str) -> Run:
@@ -217,19 +241,14 @@ def within_position_limits(problem: Problem, result: Run) -> Run:
 
 
 def search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, progress: bool) -> Run:
-    """Harmony Search, then SLSQP (the long-path solve beyond `SLSQP_UP_TO` via-points) from
-    its best: the better point, with the local solver's verdict and both solvers' counts
-    (``settings["sqp_iterations"]``: the polish's iterations, whichever solver made them)."""
+    """Harmony Search, then the local solve (`local_solve`: SLSQP, or the long-path solve
+    beyond `SLSQP_UP_TO` via-points) from its best: the better point, with the local
+    solver's verdict and both solvers' counts (``settings["sqp_iterations"]``: the polish's
+    iterations, whichever solver made them)."""
     result = harmony_search(problem, settings, time_limit=time_limit, progress=progress)
     if result.interrupted:
         return result
-    if problem.n_points <= SLSQP_UP_TO:
-        polished = solve_sqp(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
-    else:
-        polish = solve_long_path(problem, result.x)
-        polished = dataclasses.replace(
-            polish, nit=polish.nit + result.nit, nfev=polish.nfev + result.nfev, seed=result.seed
-        )
+    polished = local_solve(problem, result.x, nit=result.nit, nfev=result.nfev, seed=result.seed)
     keep = best_of((polished, result))
     return Run(
         problem,
@@ -250,22 +269,24 @@ def search_and_polish(problem: Problem, settings: HarmonyConfig, time_limit, pro
 
 
 def auto_small(problem: Problem) -> Run:
-    """The better of SLSQP from the naive start and a short Harmony Search polished by
-    SLSQP (the search guards against the naive start's basin being a local optimum). The
-    search runs on a thread of its own beside the first SLSQP solve (the core releases the
-    GIL; SLSQP holds it): on the paper's problem 2.1 of the 6.9 ms in turn."""
+    """The better of the local solve (`local_solve`: SLSQP, or the native long-path solve
+    beyond `SLSQP_UP_TO` via-points) from the naive start and a short Harmony Search
+    polished by it (the search guards against the naive start's basin being a local
+    optimum). The search runs on a thread of its own beside the first local solve (the core
+    releases the GIL; SLSQP holds it): on the paper's problem 2.1 of the 6.9 ms in turn."""
     began = time.perf_counter()
     search = InBackground(lambda: harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS)))
-    direct = solve_sqp(problem)
+    direct = local_solve(problem)
     if direct.interrupted:
         search.stop()
     searched = search.result()
     if direct.interrupted or searched.interrupted:
         return stop_here((direct, searched), method="auto", wall_time=time.perf_counter() - began)
-    polished = solve_sqp(problem, searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
+    polished = local_solve(problem, searched.x, nit=searched.nit, nfev=searched.nfev, seed=searched.seed)
     if polished.interrupted:
         return stop_here((direct, searched, polished), method="auto", wall_time=time.perf_counter() - began)
     best = best_of((direct, polished))
+    solver = local_solver_name(problem)
     return Run(
         problem,
         best.x,
@@ -278,7 +299,7 @@ def auto_small(problem: Problem) -> Run:
         seed=searched.seed,
         wall_time=time.perf_counter() - began,
         status=best.status,
-        settings={"strategy": "best of SLSQP (naive start) and Harmony Search then SLSQP", **searched.settings},
+        settings={"strategy": f"best of {solver} (naive start) and Harmony Search then {solver}", **searched.settings},
     )
 
 
@@ -288,13 +309,11 @@ def local_solves(problem: Problem, starts) -> "list[Run]":
     not converge; then `_continuation.polished`: the native method again from the best end
     point where that did not converge; from that end point IPOPT went back to its own
     optimum, 9.838998 against the native method's 9.830305, on the random problem
-    `polished` names), else SLSQP up to `SLSQP_UP_TO` via-points and the long-path solve
-    beyond."""
+    `polished` names), else `local_solve` (SLSQP up to `SLSQP_UP_TO` via-points, the
+    long-path solve beyond)."""
     if problem.n_free:
         return polished(problem, solve_level(problem, list(starts), "native"))
-    if problem.n_points <= SLSQP_UP_TO:
-        return [solve_sqp(problem, z) for z in starts]
-    return [solve_long_path(problem, z) for z in starts]
+    return [local_solve(problem, z) for z in starts]
 
 
 def also_from(problem: Problem, result: Run, start) -> Run:
