@@ -85,8 +85,8 @@ def local_solve(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed=
     return dataclasses.replace(solved, nit=solved.nit + nit, nfev=solved.nfev + nfev, seed=seed)
 
 
-#: The local solver `local_solve` runs on `problem`, as `auto_small`'s strategy names it.
 def local_solver_name(problem: Problem) -> str:
+    """The local solver `local_solve` runs on `problem`, as `auto_small`'s strategy names it."""
     return "SLSQP" if problem.n_points <= SLSQP_UP_TO else "the native long-path solve"
 
 
