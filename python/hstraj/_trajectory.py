@@ -159,7 +159,7 @@ class Trajectory:
         source = self._problem
         if not isinstance(problem, type(source)):
             raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
-        via_times, remaining = self.vias_after(state.time)
+        _, remaining = self.vias_after(state.time)
         rest = np.vstack([state.position, source.waypoints[remaining]])
         ends = [
             (problem.start_velocity, state.velocity),
