@@ -222,17 +222,18 @@ def solve(
     """Plan the minimum-time (or time-jerk) motion of `problem`.
 
     method : "auto" (the default: the method that reaches the optimum for this problem's
-        size, see `AUTO_HS_UP_TO`), "hs" (Harmony Search alone: the paper's method), "sqp"
-        (SciPy's SLSQP), "ipopt" (IPOPT on the simultaneous formulation), or "hybrid"
-        (Harmony Search, then a local solver). Without free knots "hybrid" polishes the
-        search's best with SLSQP (the native long-path solve beyond
-        `_strategies.SLSQP_UP_TO` via-points). With Harmony Search settings given and no method, "auto" is "hybrid"
-        with those settings. With free knots, "auto", the local methods and "hybrid"
-        start from a continuation in the number of free knots (see
-        `hstraj._continuation`): "auto" from its own optimum of the spline without free
-        knots, "hybrid" from Harmony Search's, "sqp" and "ipopt" from theirs; "sqp" then polishes
-        with SLSQP. "hs" searches the free positions too, its memory filled with the
-        motion of a search of the spline without free knots (a tenth of the iterations).
+        size, see `AUTO_HS_UP_TO`), "hs" (Harmony Search alone: the paper's method),
+        "sqp" (SciPy's SLSQP), "ipopt" (IPOPT on the simultaneous formulation), or
+        "hybrid" (Harmony Search, then a local solver). Without free knots "hybrid"
+        polishes the search's best with SLSQP (the native long-path solve beyond
+        `_strategies.SLSQP_UP_TO` via-points). With Harmony Search settings given and no
+        method, "auto" is "hybrid" with those settings. With free knots, "auto", the
+        local methods and "hybrid" start from a continuation in the number of free knots
+        (see `hstraj._continuation`): "auto" from its own optimum of the spline without
+        free knots, "hybrid" from Harmony Search's, "sqp" and "ipopt" from theirs; "sqp"
+        then polishes with SLSQP. "hs" searches the free positions too, its memory
+        filled with the motion of a search of the spline without free knots (a tenth of
+        the iterations).
     config : a `HarmonyConfig` with the Harmony Search settings; the keywords below
         override its fields. Without it, the defaults of `HarmonyConfig()` apply.
     iterations, seed, hms, hmcr, par, par_final, bw, bw_final, variant, runs, constraints,

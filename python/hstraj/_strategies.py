@@ -75,11 +75,17 @@ def solve_long_path(problem: Problem, x0) -> Run:
     return dataclasses.replace(result, wall_time=time.perf_counter() - began)
 
 
+def solved_by_slsqp(problem: Problem) -> bool:
+    """Whether `local_solve` runs SLSQP on `problem` (up to `SLSQP_UP_TO` via-points) rather
+    than the native long-path solve."""
+    return problem.n_points <= SLSQP_UP_TO
+
+
 def local_solve(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed=None) -> Run:
     """The local solve without free knots from `x0` (the naive start where None): SLSQP up
     to `SLSQP_UP_TO` via-points, the native long-path solve beyond; `nit` and `nfev` added
     to its own, `seed` kept."""
-    if problem.n_points <= SLSQP_UP_TO:
+    if solved_by_slsqp(problem):
         return solve_sqp(problem, x0, nit=nit, nfev=nfev, seed=seed)
     solved = solve_long_path(problem, problem.naive_start() if x0 is None else x0)
     return dataclasses.replace(solved, nit=solved.nit + nit, nfev=solved.nfev + nfev, seed=seed)
@@ -87,7 +93,7 @@ def local_solve(problem: Problem, x0=None, *, nit: int = 0, nfev: int = 0, seed=
 
 def local_solver_name(problem: Problem) -> str:
     """The local solver `local_solve` runs on `problem`, as `auto_small`'s strategy names it."""
-    return "SLSQP" if problem.n_points <= SLSQP_UP_TO else "the native long-path solve"
+    return "SLSQP" if solved_by_slsqp(problem) else "the native long-path solve"
 
 
 def with_free_knots(reached: Run, problem: Problem, method: str) -> Run:
