@@ -198,11 +198,11 @@ class Trajectory:
         # The first piece: the cut interval's rest (its whole length where `t` is a knot).
         pieces = [self._intervals[first - 1] if times[first - 1] == t else times[first] - t]
         out: List[float] = []
+        s = 0  # the via-interval of `problem` the pieces fill, between its vias s and s + 1
         for k in range(first, times.size):
             if kinds[k] != "via":
                 pieces.append(self._intervals[k])
                 continue
-            s = int(np.count_nonzero(new_vias <= len(out))) - 1
             wanted = int(new_vias[s + 1] - new_vias[s] - 1)
             if len(pieces) - 1 > wanted:
                 raise invalid(
@@ -216,6 +216,7 @@ class Trajectory:
                 pieces[longest : longest + 1] = [half, half]
             out += pieces
             pieces = [self._intervals[k]] if k + 1 < times.size else []
+            s += 1
         return np.array(out)
 
     def sample_uniform(self, dt: float) -> Samples:
