@@ -6,7 +6,8 @@ their naive starts, one native solve in each variable set and with each inertia 
 the default's caps: 150 iterations with the pivots' signs, 600 with their count), and
 IPOPT with the default's fallback options. Prints the status, iterations, total time and
 wall time of each: the measure for the next step on the native method (BENCHMARKS.md,
-"Session 20": a factorization that pivots, and a restoration phase).
+"Session 20": static 2 x 2 pivots and a restoration phase, each measured alone, neither
+enough).
 
     python benches/crawl.py
 """
@@ -23,7 +24,9 @@ from hstraj import _continuation, _ipopt
 from hstraj._backends import BACKENDS
 
 
-def with_limits(problem: hstraj.Problem, margin) -> hstraj.Problem:
+def with_limits(problem: hstraj.Problem, margin: float | np.ndarray) -> hstraj.Problem:
+    """`problem` with joint position limits `margin` (per joint, or one for all) outside its
+    via-points' range."""
     waypoints = problem.waypoints
     return hstraj.Problem(
         waypoints,
