@@ -5,8 +5,8 @@ BENCHMARKS.md "Session 17" (the paper's problem at e = 1..4; with position limit
 degrees outside its via range at e = 1 and 2; the 18 random problems of `free_knots.py`, with
 and without limits 5% of each joint's via range outside). Prints the table of BENCHMARKS.md
 "Session 20" ("Where the native iterations go") and the converged solves' iteration counts.
-The solves are deterministic, so the table is the same on every run and machine load (the
-wall times are not).
+The solves are deterministic, so on one machine the table is the same on every run,
+whatever the load (the wall times are not).
 
     python benches/portfolio_log.py [--paper-only]
 """
