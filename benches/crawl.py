@@ -19,24 +19,9 @@ import time
 import numpy as np
 
 import hstraj
-from free_knots import random_problem
+from free_knots import random_problem, with_limits
 from hstraj import _continuation, _ipopt
 from hstraj._backends import BACKENDS
-
-
-def with_limits(problem: hstraj.Problem, margin: float | np.ndarray) -> hstraj.Problem:
-    """`problem` with joint position limits `margin` (per joint, or one for all) outside its
-    via-points' range."""
-    waypoints = problem.waypoints
-    return hstraj.Problem(
-        waypoints,
-        problem.max_velocity,
-        problem.max_acceleration,
-        problem.max_jerk,
-        min_position=waypoints.min(axis=0) - margin,
-        max_position=waypoints.max(axis=0) + margin,
-        free_knots=problem.free_knots,
-    )
 
 
 def problems():

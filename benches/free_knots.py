@@ -63,6 +63,21 @@ def random_problem(seed: int, n_joints: int, n_points: int, free_knots: int) -> 
     )
 
 
+def with_limits(problem: hstraj.Problem, margin: float | np.ndarray) -> hstraj.Problem:
+    """`problem` with joint position limits `margin` (per joint, or one for all) outside its
+    via-points' range."""
+    waypoints = problem.waypoints
+    return hstraj.Problem(
+        waypoints,
+        problem.max_velocity,
+        problem.max_acceleration,
+        problem.max_jerk,
+        min_position=waypoints.min(axis=0) - margin,
+        max_position=waypoints.max(axis=0) + margin,
+        free_knots=problem.free_knots,
+    )
+
+
 def random_restarts(problem: hstraj.Problem, starts: int, seed: int):
     """(best total time, wall time per start) of IPOPT from `starts` random points: shapes
     uniform in [0.2, 1] scaled to feasibility, free positions uniform in the via-point range."""
@@ -160,18 +175,9 @@ def position_limits_table() -> None:
     print("| limits outside the via range | e | IPOPT path (s) | wall | the default (s) | wall |")
     print("|---|---|---|---|---|---|")
     paper = hstraj.paper_problem()
-    w = paper.waypoints
     for margin in (1.0, 2.0, 5.0):
         for e in (0, 1, 2):
-            problem = hstraj.Problem(
-                w,
-                paper.max_velocity,
-                paper.max_acceleration,
-                paper.max_jerk,
-                min_position=w.min(axis=0) - margin,
-                max_position=w.max(axis=0) + margin,
-                free_knots=e,
-            )
+            problem = with_limits(paper.with_free_knots(e), margin)
             wall, r = timed(lambda problem=problem: hstraj.solve(problem), 1)
             ipopt_wall, ipopt = timed(lambda problem=problem: the_old_default(problem), 1) if e else (wall, r)
             assert r.feasible and ipopt.feasible

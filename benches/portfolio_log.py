@@ -19,8 +19,7 @@ import statistics
 import time
 
 import hstraj
-from crawl import with_limits
-from free_knots import random_problem
+from free_knots import random_problem, with_limits
 from hstraj import _continuation, _native
 
 SHAPES = [(1, 2), (3, 3), (7, 2), (2, 4), (6, 4), (4, 6), (7, 6), (2, 8), (6, 8)]
