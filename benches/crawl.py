@@ -19,14 +19,14 @@ import time
 import numpy as np
 
 import hstraj
-from free_knots import random_problem, with_limits
+from free_knots import RANDOM_SHAPES, benchmark_problem, with_limits
 from hstraj import _continuation, _ipopt
 from hstraj._backends import BACKENDS
 
 
 def problems():
     yield "paper, limits 2 degrees outside, e = 2", with_limits(hstraj.paper_problem().with_free_knots(2), 2.0)
-    random = random_problem(2005, 4, 6, 2)
+    random = benchmark_problem(RANDOM_SHAPES.index((4, 6)), 2)
     span = random.waypoints.max(axis=0) - random.waypoints.min(axis=0)
     yield "random 4 x 6, limits 5% outside, e = 2", with_limits(random, 0.05 * span)
 

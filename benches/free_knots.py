@@ -63,6 +63,17 @@ def random_problem(seed: int, n_joints: int, n_points: int, free_knots: int) -> 
     )
 
 
+#: The shapes (joints, via-points) of BENCHMARKS.md's random free-knot problems, by case.
+RANDOM_SHAPES = [(1, 2), (3, 3), (7, 2), (2, 4), (6, 4), (4, 6), (7, 6), (2, 8), (6, 8)]
+
+
+def benchmark_problem(case: int, free_knots: int) -> hstraj.Problem:
+    """The random free-knot problem of BENCHMARKS.md of shape `RANDOM_SHAPES[case]` (seed
+    2000 + case) with `free_knots` per interval."""
+    joints, points = RANDOM_SHAPES[case]
+    return random_problem(2000 + case, joints, points, free_knots)
+
+
 def with_limits(problem: hstraj.Problem, margin: float | np.ndarray) -> hstraj.Problem:
     """`problem` with joint position limits `margin` (per joint, or one for all) outside its
     via-points' range."""
@@ -114,10 +125,9 @@ def random_table(starts: int) -> None:
     )
     print("|---|---|---|---|---|---|---|---|---|---|")
     worst = 0.0
-    shapes = [(1, 2), (3, 3), (7, 2), (2, 4), (6, 4), (4, 6), (7, 6), (2, 8), (6, 8)]
-    for case, (joints, points) in enumerate(shapes):
+    for case, (joints, points) in enumerate(RANDOM_SHAPES):
         for e in (1, 2):
-            problem = random_problem(2000 + case, joints, points, e)
+            problem = benchmark_problem(case, e)
             wall, r = timed(lambda problem=problem: hstraj.solve(problem), 1)
             ipopt_wall, ipopt = ipopt_path(problem)
             assert r.feasible and ipopt.feasible
@@ -142,10 +152,9 @@ def native_table() -> None:
     print("| problem | IPOPT path (s) | wall | native path, the default (s) | wall | gap |")
     print("|---|---|---|---|---|---|")
     cases = [(f"paper, e = {e}", hstraj.paper_problem().with_free_knots(e)) for e in range(1, 5)]
-    shapes = [(1, 2), (3, 3), (7, 2), (2, 4), (6, 4), (4, 6), (7, 6), (2, 8), (6, 8)]
-    for case, (joints, points) in enumerate(shapes):
+    for case, (joints, points) in enumerate(RANDOM_SHAPES):
         for e in (1, 2):
-            cases.append((f"{joints} x {points}, e = {e}", random_problem(2000 + case, joints, points, e)))
+            cases.append((f"{joints} x {points}, e = {e}", benchmark_problem(case, e)))
     for label, problem in cases:
         ipopt_wall, ipopt = ipopt_path(problem)
         wall, r = timed(lambda problem=problem: hstraj.solve(problem), 1)

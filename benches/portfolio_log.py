@@ -19,10 +19,8 @@ import statistics
 import time
 
 import hstraj
-from free_knots import random_problem, with_limits
+from free_knots import RANDOM_SHAPES, benchmark_problem, with_limits
 from hstraj import _continuation, _native
-
-SHAPES = [(1, 2), (3, 3), (7, 2), (2, 4), (6, 4), (4, 6), (7, 6), (2, 8), (6, 8)]
 
 
 def problems(paper_only: bool):
@@ -35,9 +33,9 @@ def problems(paper_only: bool):
             yield f"paper, limits {margin:g} {degrees} outside, e = {e}", with_limits(paper.with_free_knots(e), margin)
     if paper_only:
         return
-    for case, (joints, points) in enumerate(SHAPES):
+    for case, (joints, points) in enumerate(RANDOM_SHAPES):
         for e in (1, 2):
-            problem = random_problem(2000 + case, joints, points, e)
+            problem = benchmark_problem(case, e)
             yield f"random {joints} x {points}, e = {e}", problem
             span = problem.waypoints.max(axis=0) - problem.waypoints.min(axis=0)
             yield f"random {joints} x {points}, limits 5% outside, e = {e}", with_limits(problem, 0.05 * span)
