@@ -1,10 +1,12 @@
 """Where the free-knot default's local solves go: every native solve of `hstraj.solve` (each
 start in each variable set, with each inertia test) logged by its status and iterations, and
-IPOPT's fallback solves counted with their wall time, on the 46 free-knot problems of
+IPOPT's fallback solves counted with their wall time and listed by level (iterations, status,
+end point, and whether the solve gave the level's best), on the 46 free-knot problems of
 BENCHMARKS.md "Session 17" (the paper's problem at e = 1..4; with position limits 1, 2 and 5
 degrees outside its via range at e = 1 and 2; the 18 random problems of `free_knots.py`, with
 and without limits 5% of each joint's via range outside). Prints the table of BENCHMARKS.md
-"Session 20" ("Where the native iterations go") and the converged solves' iteration counts.
+"Session 20" ("Where the native iterations go"), the converged solves' iteration counts and
+the table of IPOPT's solves of BENCHMARKS.md "Session 21".
 The solves are deterministic, so on one machine the table is the same on every run,
 whatever the load (the wall times are not).
 
@@ -21,6 +23,7 @@ import time
 import hstraj
 from free_knots import RANDOM_SHAPES, benchmark_problem, with_limits
 from hstraj import _continuation, _native
+from hstraj._run import best_of
 
 
 def problems(paper_only: bool):
@@ -61,8 +64,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--paper-only", action="store_true", help="only the paper's problem (10 cases)")
     args = parser.parse_args()
-    native_log, ipopt_walls = [], []
+    native_log, ipopt_walls, ipopt_runs, ipopt_levels = [], [], [], []
     distinct_runs, ipopt_from_each = _native.distinct_runs, _continuation._ipopt_from_each
+    solve_level = _continuation.solve_level
+    solving = ""
 
     def logged_runs(level, starts, *options):
         core = level._core
@@ -76,13 +81,24 @@ def main() -> None:
         began = time.perf_counter()
         runs = ipopt_from_each(solver, starts)
         ipopt_walls.append((len(runs), time.perf_counter() - began))
+        ipopt_runs.extend(runs)
         return runs
 
+    def listed_level(level, *args, **kwargs):
+        before = len(ipopt_runs)
+        results = solve_level(level, *args, **kwargs)
+        if len(ipopt_runs) > before:
+            best = best_of(results)
+            ipopt_levels.append((solving, max(level.free_knots), [(r, r is best) for r in ipopt_runs[before:]]))
+        return results
+
     _native.distinct_runs, _continuation._ipopt_from_each = logged_runs, timed_ipopt
+    _continuation.solve_level = listed_level
     began = time.perf_counter()
     print("| problem | total time (s) | native solves | IPOPT's fallback solves | wall |")
     print("|---|---|---|---|---|")
     for name, problem in problems(args.paper_only):
+        solving = name
         before, fallbacks = len(native_log), len(ipopt_walls)
         start = time.perf_counter()
         result = hstraj.solve(problem)
@@ -112,6 +128,12 @@ def main() -> None:
         f"IPOPT's fallback: {sum(n for n, _ in ipopt_walls)} solves at {len(ipopt_walls)} levels, "
         f"{sum(w for _, w in ipopt_walls):.1f} s of {total:.1f} s in all"
     )
+    print("\n| problem | level (free knots) | IPOPT's solves: iterations, status, total time (s) |")
+    print("|---|---|---|")
+    for name, knots, runs in ipopt_levels:
+        marks = [("" if r.feasible else " infeasible") + (" (best)" if won else "") for r, won in runs]
+        cells = [f"{r.nit} {r.status}, {r.total_time:.9f}{mark}" for (r, _), mark in zip(runs, marks)]
+        print(f"| {name} | {knots} | {'; '.join(cells)} |")
 
 
 if __name__ == "__main__":
