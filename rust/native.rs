@@ -124,9 +124,15 @@ pub fn solve_prepared(
         let (decision, score) = scaled(start, evaluator);
         NativeRun { decision, score, status, iterations: 0 }
     };
-    // Stopped before it began (a Ctrl-C during a portfolio): the start, at once.
+    // Stopped before it began (a Ctrl-C during a portfolio, or its deadline passed): the
+    // start, at once. A portfolio's solves that start after the deadline would each pay
+    // their start's multipliers (a factorization) first: 17 ms over a 100 ms time limit for
+    // the 76 random starts of a 7 x 6 problem at one free knot per interval, measured.
     if control.stop.load(std::sync::atomic::Ordering::Relaxed) {
         return fallback(Status::Interrupted, &mut evaluator);
+    }
+    if control.deadline.is_some_and(|deadline| std::time::Instant::now() >= deadline) {
+        return fallback(Status::TimeLimit, &mut evaluator);
     }
     let mut nlp = prepared.nlp.clone();
     let Some(x0) = nlp.start(start) else { return fallback(Status::InvalidStart, &mut evaluator) };

@@ -20,7 +20,7 @@ from typing import Any, List, Mapping, Sequence
 
 import numpy as np
 
-from . import _ipopt
+from . import _budget, _ipopt
 from ._native import NativeOptions, native_runs, solve_native
 from ._problem import Problem
 from ._run import Run, Status, best_of
@@ -128,20 +128,31 @@ def solved_unless_shorter(results: Sequence[Run], kept: Run) -> Run:
     return best
 
 
-def interrupted_as(
-    problem: Problem, point: Run, method: str, nit: int, nfev: int, wall_time: float, settings: Mapping[str, Any]
+#: Why a free-knot solve was cut short (`cut_short_as`), in its message.
+CUT_SHORT = {Status.INTERRUPTED: "interrupted (Ctrl-C)", Status.TIME_LIMIT: "stopped at the time limit"}
+
+
+def cut_short_as(
+    problem: Problem,
+    point: Run,
+    method: str,
+    nit: int,
+    nfev: int,
+    wall_time: float,
+    settings: Mapping[str, Any],
+    status: Status = Status.INTERRUPTED,
 ) -> Run:
-    """The interrupted run of a free-knot solve stopped at `point`, a run of the same
-    via-points with fewer free knots (or as many): a motion of `problem` itself, `point`'s
-    motion with the missing knots inserted on it (the same motion, so as feasible and as
-    long)."""
+    """The run of a free-knot solve cut short at `point` (by a Ctrl-C, or by the time limit
+    with `status` TIME_LIMIT), `point` a run of the same via-points with fewer free knots (or
+    as many): a motion of `problem` itself, `point`'s motion with the missing knots inserted
+    on it (the same motion, so as feasible and as long)."""
     same = tuple(point.problem.free_knots) == tuple(problem.free_knots)
     return Run(
         problem,
         point.x if same else insert_knots(point, problem),
         method=method,
-        status=Status.INTERRUPTED,
-        message="interrupted (Ctrl-C): the best motion so far, with the free knots it lacked inserted on it",
+        status=status,
+        message=f"{CUT_SHORT[status]}: the best motion so far, with the free knots it lacked inserted on it",
         nit=nit,
         nfev=nfev,
         seed=point.seed,
@@ -225,11 +236,13 @@ def solve_level(
     results count where they converged (nothing follows them either). All first native
     solves go to the core at once, so that its threads share them out (two calls left a
     core idle at the end of each). With IPOPT, `unfollowed` are solved as `starts`. An
-    interrupted run ends the level: the runs so far, it among them."""
+    interrupted run ends the level: the runs so far, it among them; so does the solve's
+    deadline (`_budget`): no stage starts after it, and the native and IPOPT solves under
+    way stop there with their points."""
     if local == "ipopt":
         return _ipopt_from_each(_ipopt.IpoptSolver(level), [*starts, *unfollowed])
     solved = native_runs(level, [*starts, *unfollowed, *extra])
-    if any(r.interrupted for r, _ in solved):
+    if any(r.interrupted for r, _ in solved) or _budget.passed():
         return [r for r, _ in solved]
     followed = len(starts) + len(unfollowed)
     mine, theirs = solved[: len(starts)], solved[followed:]
@@ -242,10 +255,31 @@ def solve_level(
         if any(r.interrupted for r, _ in counted):
             return results + extras
         unconverged = [z for z, (_, converged) in zip(unconverged, counted) if not converged]
-    if unconverged and _ipopt.available():
+    if unconverged and _ipopt.available() and not _budget.passed():
         fallback = _ipopt.IpoptSolver(level, FALLBACK_OPTIONS)
         results += _ipopt_from_each(fallback, unconverged)
     return results + extras
+
+
+def own_starts_first(
+    level: Problem,
+    own: List[np.ndarray],
+    randoms: List[np.ndarray],
+    local: str,
+    extra: Sequence[np.ndarray],
+    unfollowed: Sequence[np.ndarray],
+) -> List[Run]:
+    """`solve_level` from the level's `own` starts (its naive start and the insertions) and
+    its followed `randoms`, with the `extra` and `unfollowed` ones; within a deadline
+    (`_budget`) the own starts first, then the random ones with the time left. One call would
+    share the time among all of them, and a deadline then stops most solves half way; the own
+    starts alone reach the paper's optima at e = 1 to 4 (BENCHMARKS.md, "Session 21")."""
+    if _budget.remaining() is None:
+        return solve_level(level, [*own, *randoms], local, extra, unfollowed)
+    results = solve_level(level, own, local)
+    if (randoms or extra or unfollowed) and not _budget.passed() and not any(r.interrupted for r in results):
+        results += solve_level(level, randoms, local, extra, unfollowed)
+    return results
 
 
 def polished(level: Problem, runs: List[Run]) -> List[Run]:
@@ -254,17 +288,21 @@ def polished(level: Problem, runs: List[Run]) -> List[Run]:
     variable sets: a fresh barrier from there converges where the first path stopped (the
     paper's problem with 3 free knots: stalled at 7.670445224, converged from there at
     7.670445130; a random 3 x 5 tolerant problem in motion: at its cap at 9.830305, converged
-    from there at 9.830305, where IPOPT from the start converged at 9.838998)."""
+    from there at 9.830305, where IPOPT from the start converged at 9.838998). Not once the
+    solve's deadline has passed (`_budget`)."""
     best = best_of(runs)
-    if best.success or best.interrupted:
+    if best.success or best.interrupted or _budget.passed():
         return runs
     return [*runs, solve_native(level, best.x)]
 
 
 def _ipopt_from_each(solver: "_ipopt.IpoptSolver", starts: Sequence[np.ndarray]) -> List[Run]:
-    """IPOPT from each start in turn, up to the first solve a Ctrl-C interrupted."""
+    """IPOPT from each start in turn, up to the first solve a Ctrl-C interrupted or the
+    solve's deadline (`_budget`)."""
     runs: List[Run] = []
     for z in starts:
+        if _budget.passed():
+            break
         runs.append(solver.solve(z))
         if runs[-1].interrupted:
             break
@@ -319,33 +357,36 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
     """The free-knot `problem` solved level by level from `base`, a run of the same
     via-points and limits without free knots, with the `local` solvers at every level (see
     `LOCAL_SOLVERS`); the last level's best as a `Run` of `problem` under `method`'s name.
-    Interrupted (a Ctrl-C), the best motion so far, with the free knots it lacks inserted."""
+    Interrupted (a Ctrl-C) or at the solve's deadline (`_budget`), the best motion so far, with
+    the free knots it lacks inserted (``status="time_limit"`` at the deadline)."""
     began = time.perf_counter()
     best, nit, nfev, record = base, base.nit, base.nfev, [base.total_time]
+    timed_out = False
 
-    def stopped(point: Run) -> Run:
+    def stopped(point: Run, status: Status = Status.INTERRUPTED) -> Run:
         settings = {**base.settings, "start": "continuation", "continuation_total_times": record}
         wall_time = base.wall_time + time.perf_counter() - began
-        return interrupted_as(problem, point, method, nit, nfev, wall_time, settings)
+        return cut_short_as(problem, point, method, nit, nfev, wall_time, settings, status)
 
     try:
         for counts in levels(problem.free_knots):
+            if _budget.passed():
+                return stopped(best, Status.TIME_LIMIT)
             level = problem if list(counts) == list(problem.free_knots) else problem.with_free_knots(counts)
-            starts = [level.naive_start()] + [insert_knots(best, level, rule) for rule in INSERTIONS]
+            own = [level.naive_start()] + [insert_knots(best, level, rule) for rule in INSERTIONS]
             few = max(counts) <= RANDOM_UP_TO
             randoms = random_starts(level, RANDOM_STARTS) if level is problem and few else []
             alone = randoms_unfollowed(level)
             unfollowed = randoms if alone else []
-            if not alone:
-                starts += randoms
             extras_wanted = not level.at_rest or (few and not alone)
             native_random = local == "native" and level is problem and extras_wanted
             extra = random_starts(level, NATIVE_RANDOM_STARTS, seed=1) if native_random else ()
-            results = solve_level(level, starts, local, extra, unfollowed)
+            results = own_starts_first(level, own, [] if alone else randoms, local, extra, unfollowed)
+            timed_out = _budget.passed()
             if level is problem and local == "native":
                 results = polished(level, results)
-            if not any(r.feasible or r.interrupted for r in results):
-                results += _feasible_fallback(level, starts[1 : 1 + len(INSERTIONS)])
+            if not any(r.feasible or r.interrupted for r in results) and not timed_out:
+                results += _feasible_fallback(level, own[1:])
             nit += sum(r.nit for r in results)
             nfev += sum(r.nfev for r in results)
             if any(r.interrupted for r in results):
@@ -363,8 +404,8 @@ def continuation(problem: Problem, base: Run, method: str, local: str = "native"
         problem,
         best.x,
         method=method,
-        status=best.status,
-        message=best.message,
+        status=Status.TIME_LIMIT if timed_out else best.status,
+        message=f"{CUT_SHORT[Status.TIME_LIMIT]}: the best motion found" if timed_out else best.message,
         nit=nit,
         nfev=nfev,
         history=base.history,

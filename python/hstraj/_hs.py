@@ -11,6 +11,7 @@ from typing import Any, Callable, ClassVar, FrozenSet, Iterator, Mapping, Option
 
 import numpy as np
 
+from . import _budget
 from ._core import HarmonyConfig, SearchRun
 from ._errors import wrong_type
 from ._problem import Problem
@@ -22,7 +23,9 @@ from ._validate import as_flag, as_time_limit
 class SearchOptions:
     """The options of a Harmony Search (and of the methods that run one): its settings, the
     time limit in seconds (None: none) and the progress bar; `given` says whether the
-    caller gave any of them (the default method's choice, `_solve.choose`, depends on it)."""
+    caller gave any of them but the time limit (the default method's choice,
+    `_solve.choose`, depends on it: a time limit alone is no reason to search, the default
+    keeps its own strategy within it)."""
 
     settings: HarmonyConfig = dataclasses.field(default_factory=HarmonyConfig)
     time_limit: Optional[float] = None
@@ -50,7 +53,7 @@ class SearchOptions:
             settings,
             as_time_limit(given.get("time_limit")),
             as_flag("progress", given.get("progress", False)),
-            given=bool(given),
+            given=any(name != "time_limit" for name in given),
         )
 
 
@@ -182,6 +185,8 @@ def harmony_search(
             if bar is not None:
                 bar.update(done - bar.n)
 
+    # Within a composite strategy's deadline (`_budget`), no longer than the time left.
+    time_limit = _budget.stage_limit(time_limit)
     start = time.perf_counter()
     try:
         raw_runs = problem._core.harmony_search(

@@ -27,6 +27,7 @@ from typing import Iterator, List, Optional
 
 import numpy as np
 
+from . import _budget
 from ._errors import NumericalRangeError
 from ._problem import Problem
 from ._run import Run, Status
@@ -244,9 +245,9 @@ def _interrupts(flag: List[bool]) -> Iterator[None]:
 
 def _stop_request(n_x: int, n_g: int, n_p: int, flag: List[bool]):
     """casadi's iteration callback, called by IPOPT after every iteration: nonzero (a Ctrl-C
-    noted in `flag`) makes IPOPT stop there ("User_Requested_Stop") and return its point.
-    Python runs pending signal handlers before this callback's code, so a Ctrl-C during an
-    iteration is seen at its end."""
+    noted in `flag`, or the solve's deadline passed: `_budget`) makes IPOPT stop there
+    ("User_Requested_Stop") and return its point. Python runs pending signal handlers
+    before this callback's code, so a Ctrl-C during an iteration is seen at its end."""
     import casadi as ca  # a dependency: imported here, as everywhere in this module, on first use
 
     class StopRequest(ca.Callback):
@@ -271,7 +272,7 @@ def _stop_request(n_x: int, n_g: int, n_p: int, flag: List[bool]):
             return ca.Sparsity.dense(sizes[ca.nlpsol_out(i)], 1)
 
         def eval(self, arg):
-            return [1 if flag[0] else 0]
+            return [1 if flag[0] or _budget.passed() else 0]
 
     return StopRequest()
 
@@ -358,6 +359,8 @@ class IpoptSolver:
             z = np.asarray(z0, dtype=float).copy()
         if self._interrupted[0]:
             status, message = Status.INTERRUPTED, "IPOPT: interrupted (Ctrl-C); the point reached"
+        elif stats["return_status"] == "User_Requested_Stop":
+            status, message = Status.STOPPED, "IPOPT: stopped at the solve's time limit; the point reached"
         elif stats["success"]:
             status, message = Status.CONVERGED, f"IPOPT: {stats['return_status']}"
         else:

@@ -10,6 +10,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import _budget
 from ._problem import Problem
 from ._run import Run, Status, best_of
 
@@ -75,7 +76,10 @@ def distinct_runs(
     row_variables = list(variables) * len(starts)
     inertia = [options.inertia] * len(rows)
     by_count = ", inertia by count" if options.inertia == "count" else ""
-    runs = level._core.native_solve(rows, variables=row_variables, inertia=inertia, **options.core_options())
+    # Within a composite strategy's deadline (`_budget`), no longer than the time left.
+    runs = level._core.native_solve(
+        rows, variables=row_variables, inertia=inertia, time_limit=_budget.stage_limit(), **options.core_options()
+    )
     wall_time = time.perf_counter() - began
     solved = [
         (

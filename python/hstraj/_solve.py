@@ -11,6 +11,7 @@ import dataclasses
 from types import MappingProxyType
 from typing import Any, Callable, ClassVar, Dict, FrozenSet, Iterable, Mapping, Optional, Sequence, Type, Union
 
+from . import _budget
 from ._blas import one_blas_thread
 from ._continuation import continuation
 from ._core import HarmonyConfig
@@ -135,12 +136,15 @@ def _continued(problem: Problem, base: Run) -> Run:
 class Method:
     """A method of `solve`: its frozen options type (whose `KEYWORDS` are the keywords it
     takes besides the problem; every other one is refused, in one check: `check_options`),
-    what it runs, and whether its solves run without holding the GIL (Harmony Search alone:
-    `solve_many` runs those on threads, the rest on processes)."""
+    what it runs, whether its solves run without holding the GIL (Harmony Search alone:
+    `solve_many` runs those on threads, the rest on processes), and whether its time limit
+    is the whole solve's deadline (`_budget`: the composite strategies, whose stages share
+    it) rather than one search's."""
 
     options: Union[Type[SearchOptions], Type[DefaultOptions], Type[LocalOptions]]
     run: Callable[[Problem, Any], Run]
     gil_free: bool = False
+    whole_solve_time_limit: bool = False
 
     @property
     def keywords(self) -> FrozenSet[str]:
@@ -151,11 +155,11 @@ class Method:
 #: check against.
 METHODS: Mapping[str, Method] = MappingProxyType(
     {
-        "auto": Method(DefaultOptions, _auto),
+        "auto": Method(DefaultOptions, _auto, whole_solve_time_limit=True),
         "hs": Method(SearchOptions, _hs, gil_free=True),
         "sqp": Method(LocalOptions, lambda problem, options: local(problem, "sqp", options.x0)),
         "ipopt": Method(LocalOptions, lambda problem, options: local(problem, "ipopt", options.x0)),
-        "hybrid": Method(SearchOptions, _hybrid),
+        "hybrid": Method(SearchOptions, _hybrid, whole_solve_time_limit=True),
     }
 )
 
@@ -239,8 +243,13 @@ def solve(
     iterations, seed, hms, hmcr, par, par_final, bw, bw_final, variant, runs, constraints,
         penalty_weight, bounds, history_points : Harmony Search settings (see
         `HarmonyConfig`).
-    time_limit : seconds; Harmony Search stops there with its best point so far
-        (``status="time_limit"``). The SLSQP polish of "hybrid" runs after it.
+    time_limit : seconds for the whole solve. "hs" stops there with its best point so far
+        (``status="time_limit"``); "auto" and "hybrid" share it among every stage they run
+        (Harmony Search, the native method's and IPOPT's solves, the levels of a free-knot
+        continuation, each given the time left) and return the best motion found by then,
+        ``status="time_limit"`` where the continuation was cut short. SLSQP's polishes,
+        milliseconds each, run to their end once started. A time limit alone does not make
+        "auto" search: it keeps its own strategy within the limit.
     progress : show a tqdm progress bar of the search.
     x0 : the start of "sqp" and "ipopt": the intervals, or the intervals then the positions
         (free knots', tolerant via-points'; default: equal intervals scaled to feasibility,
@@ -284,9 +293,12 @@ def solve(
     # One BLAS thread, so that the bits do not depend on where the solve runs (`_blas`).
     with one_blas_thread():
         method, options = _options(method, given)
-        # Every path ends in the one position-limit guard (no method holds the limits
-        # between knots on every problem: SLSQP can stall outside them).
-        result = Result.from_run(within_position_limits(problem, METHODS[method].run(problem, options)))
+        chosen = METHODS[method]
+        deadline = getattr(options, "time_limit", None) if chosen.whole_solve_time_limit else None
+        with _budget.deadline(deadline):
+            # Every path ends in the one position-limit guard (no method holds the limits
+            # between knots on every problem: SLSQP can stall outside them).
+            result = Result.from_run(within_position_limits(problem, chosen.run(problem, options)))
     if result.interrupted:
         interrupted = KeyboardInterrupt("hstraj.solve interrupted; the best motion so far is in .result")
         interrupted.result = result  # type: ignore[attr-defined]

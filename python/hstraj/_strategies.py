@@ -11,8 +11,8 @@ import dataclasses
 import time
 from typing import Callable
 
-from . import _ipopt
-from ._continuation import continuation, insert_knots, interrupted_as, polished, solve_level
+from . import _budget, _ipopt
+from ._continuation import continuation, cut_short_as, insert_knots, polished, solve_level
 from ._core import LONG_PATH_THETA_MAX_FACTOR, LONG_PATH_TOLERANCE, HarmonyConfig
 from ._hs import InBackground, harmony_search
 from ._ipopt import solve_ipopt
@@ -99,7 +99,7 @@ def local_solver_name(problem: Problem) -> str:
 def with_free_knots(reached: Run, problem: Problem, method: str) -> Run:
     """An interrupted search of the spline without free knots as a run of `problem`: its
     point with the free knots inserted on it."""
-    return interrupted_as(problem, reached, method, reached.nit, reached.nfev, reached.wall_time, reached.settings)
+    return cut_short_as(problem, reached, method, reached.nit, reached.nfev, reached.wall_time, reached.settings)
 
 
 #: With free knots, Harmony Search first searches the spline without them for this share of
@@ -281,7 +281,11 @@ def auto_small(problem: Problem) -> Run:
     optimum). The search runs on a thread of its own beside the first local solve (the core
     releases the GIL; SLSQP holds it): on the paper's problem 2.1 of the 6.9 ms in turn."""
     began = time.perf_counter()
-    search = InBackground(lambda: harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS)))
+    # The search's thread has no deadline of its own (`_budget`): its share is given here.
+    limit = _budget.stage_limit()
+    search = InBackground(
+        lambda: harmony_search(problem, HarmonyConfig(iterations=AUTO_HS_ITERATIONS), time_limit=limit)
+    )
     direct = local_solve(problem)
     if direct.interrupted:
         search.stop()

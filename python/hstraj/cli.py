@@ -230,7 +230,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="free knots in every interval between via-points (shorter motions; default: the file's, else 0)",
     )
     s.add_argument("--runs", type=int, help="independent searches in parallel; the best is kept")
-    s.add_argument("--time-limit", dest="time_limit", type=float, metavar="SECONDS", help="stop the search there")
+    s.add_argument(
+        "--time-limit",
+        dest="time_limit",
+        type=float,
+        metavar="SECONDS",
+        help="stop there with the best motion so far (the whole solve; with --method hs, its search)",
+    )
     s.add_argument("--output", metavar="FILE", help="write the result as JSON")
     s.add_argument("--csv", metavar="FILE", help="write samples of the trajectory as CSV")
     s.add_argument("--dt", type=float, default=0.01, help="sample step of --csv in seconds (default 0.01)")
