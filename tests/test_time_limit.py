@@ -14,8 +14,8 @@ from hstraj import _budget, _ipopt, _native, _solve
 from hstraj._hs import SearchOptions
 from hstraj._run import Status
 
-#: The paper's optimum without free knots (problem.md): every motion with free knots the
-#: continuation returns starts from it, so none is longer.
+#: The paper's optimum without free knots (problem.md): the default's continuation starts
+#: from it.
 PAPER_OPTIMUM = 8.530954417
 
 
@@ -56,7 +56,12 @@ def test_a_time_limit_cuts_the_free_knot_continuation_short_with_a_feasible_moti
     r = hstraj.solve(p, method=method, time_limit=0.02)
     assert r.status == "time_limit" and r.success and r.feasible
     assert r.problem == p and r.free_positions.shape == (12, 6)
-    assert r.total_time <= PAPER_OPTIMUM * (1 + 1e-9)
+    # Never longer than the motion without free knots the continuation started from (the
+    # default's own is the paper's optimum; "hybrid"'s a search's, cut short too).
+    base = r.settings["continuation_total_times"][0]
+    assert r.total_time <= base * (1 + 1e-9)
+    if method == "auto":
+        assert base == pytest.approx(PAPER_OPTIMUM, rel=1e-9)
     assert_respects_limits_densely(r)
 
 
