@@ -3,6 +3,9 @@
 No wall time is asserted (the machines are shared): a stage's status says the deadline
 reached it, and the motion returned must be feasible and a motion of the problem asked."""
 
+import subprocess
+import sys
+import textwrap
 import threading
 
 import numpy as np
@@ -90,3 +93,18 @@ def test_ipopt_stops_at_the_deadline():
     # The iteration callback asks every `STOP_CHECK_EVERY_FREE` iterations with free knots.
     assert run.status == Status.STOPPED and "time limit" in run.message
     assert run.nit <= _ipopt.STOP_CHECK_EVERY_FREE
+
+
+def test_the_first_time_limited_solve_of_a_process_does_not_spend_its_limit_on_imports():
+    # SciPy's optimizer (0.44 s to import here, on first use otherwise) is loaded before the
+    # clock starts: without that, the first solve of a process returned the motion without
+    # free knots (8.530954 s) at limits of 0.15 and 0.25 s, its time spent on the import.
+    code = textwrap.dedent(
+        """
+        import hstraj
+        r = hstraj.solve(hstraj.paper_problem().with_free_knots(1), time_limit=0.2)
+        print(r.total_time)
+        """
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert float(out.stdout) < PAPER_OPTIMUM - 0.1

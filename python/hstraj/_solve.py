@@ -11,7 +11,7 @@ import dataclasses
 from types import MappingProxyType
 from typing import Any, Callable, ClassVar, Dict, FrozenSet, Iterable, Mapping, Optional, Sequence, Type, Union
 
-from . import _budget
+from . import _budget, _sqp
 from ._blas import one_blas_thread
 from ._continuation import continuation
 from ._core import HarmonyConfig
@@ -248,8 +248,9 @@ def solve(
         (Harmony Search, the native method's and IPOPT's solves, the levels of a free-knot
         continuation, each given the time left) and return the best motion found by then,
         ``status="time_limit"`` where the continuation was cut short. SLSQP's polishes,
-        milliseconds each, run to their end once started. A time limit alone does not make
-        "auto" search: it keeps its own strategy within the limit.
+        milliseconds each, run to their end once started; the clock starts once SciPy's
+        optimizer is loaded (0.3-0.5 s, the first time in a process). A time limit alone does
+        not make "auto" search: it keeps its own strategy within the limit.
     progress : show a tqdm progress bar of the search.
     x0 : the start of "sqp" and "ipopt": the intervals, or the intervals then the positions
         (free knots', tolerant via-points'; default: equal intervals scaled to feasibility,
@@ -295,6 +296,8 @@ def solve(
         method, options = _options(method, given)
         chosen = METHODS[method]
         deadline = getattr(options, "time_limit", None) if chosen.whole_solve_time_limit else None
+        if deadline is not None:
+            _sqp.load()
         with _budget.deadline(deadline):
             # Every path ends in the one position-limit guard (no method holds the limits
             # between knots on every problem: SLSQP can stall outside them).

@@ -160,6 +160,14 @@ def solve_sqp(
     )
 
 
+def load() -> None:
+    """Imports SciPy's optimizer now rather than at the first SLSQP pass (`_one_pass`): a
+    solve with a time limit loads it before its clock starts, or the first solve of a process
+    would spend 0.3-0.5 s of its limit on the import (the paper's problem at e = 2 with
+    `time_limit=0.1`: 475 ms, and the motion without free knots, in a fresh process)."""
+    import scipy.optimize  # noqa: F401
+
+
 def _one_pass(objective, x0: np.ndarray, bounds, constraint, options: SlsqpOptions):
     """One SLSQP pass in scaled variables, from `x0`."""
     # Imported on first use: scipy.optimize is 0.6-0.9 s of `import hstraj` otherwise, which
