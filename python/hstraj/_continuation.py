@@ -237,8 +237,9 @@ def solve_level(
     solves go to the core at once, so that its threads share them out (two calls left a
     core idle at the end of each). With IPOPT, `unfollowed` are solved as `starts`. An
     interrupted run ends the level: the runs so far, it among them; so does the solve's
-    deadline (`_budget`): no stage starts after it, and the native and IPOPT solves under
-    way stop there with their points."""
+    deadline (`_budget`): no stage starts after it, the native and IPOPT solves under way
+    stop there with their points, and every point counts (an `extra` start's too, ranked as
+    every result is: feasibility first)."""
     if local == "ipopt":
         return _ipopt_from_each(_ipopt.IpoptSolver(level), [*starts, *unfollowed])
     solved = native_runs(level, [*starts, *unfollowed, *extra])
