@@ -238,12 +238,15 @@ impl Request {
 
 impl fmt::Display for Request {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // A count past 1e16 in full (a dt of 1e-300 asks for 294 digits of samples) says no
+        // more than its exponent.
+        let count = if self.count < 1e16 { format!("{:.0}", self.count) } else { format!("{:.1e}", self.count) };
         write!(
             f,
-            "{} = {} asks for {:.0} {} ({}), more than the {} one request may take; {}",
+            "{} = {} asks for {} {} ({}), more than the {} one request may take; {}",
             self.quantity,
-            self.value,
-            self.count,
+            Shown(self.value),
+            count,
             self.what,
             show_bytes(self.bytes()),
             show_bytes(MAX_REQUEST_BYTES),

@@ -49,6 +49,8 @@ pub enum KnotKind {
 
 /// Most free knots one via-interval takes (beyond it the problem is a mistake, not a plan).
 pub const MAX_FREE_KNOTS_PER_INTERVAL: usize = 1000;
+/// `MAX_FREE_KNOTS_PER_INTERVAL` as the range errors state it.
+pub const FREE_KNOTS_RANGE: &str = "[0, 1000]";
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
@@ -215,7 +217,7 @@ impl Problem {
                 return Err(HstrajError::OutOfRange {
                     quantity: "free_knots",
                     index: Index::Entry(i),
-                    range: "[0, 1000]",
+                    range: FREE_KNOTS_RANGE,
                     value: e as f64,
                 });
             }

@@ -137,3 +137,11 @@ fn harmony_search_over_free_knots_returns_a_feasible_motion() {
     assert!(peaks.feasible(&problem), "violation {}", peaks.max_violation(&problem));
     assert!((r.intervals.iter().sum::<f64>() - r.score.total_time).abs() < 1e-12 * r.score.total_time);
 }
+
+#[test]
+fn the_free_knot_range_states_the_maximum_and_is_the_errors() {
+    use hstraj::problem::{FREE_KNOTS_RANGE, MAX_FREE_KNOTS_PER_INTERVAL};
+    assert_eq!(FREE_KNOTS_RANGE, format!("[0, {MAX_FREE_KNOTS_PER_INTERVAL}]"));
+    let err = paper_problem().with_free_knots(&[0, MAX_FREE_KNOTS_PER_INTERVAL + 1, 0]).unwrap_err();
+    assert_eq!(err.to_string(), format!("free_knots[1] must be in {FREE_KNOTS_RANGE}, got 1001"));
+}

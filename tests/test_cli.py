@@ -210,3 +210,40 @@ def test_a_figure_without_matplotlib_is_one_line_and_exit_2(tmp_path, flag):
     assert out.stdout == ""
     assert out.stderr.strip().splitlines() == [f'hstraj: error: {flag} needs matplotlib: pip install "hstraj[plot]"']
     assert not (tmp_path / "f.png").exists()
+
+
+def test_free_knots_beyond_64_bits_is_one_line_and_exit_2():
+    out = run("solve", EXAMPLES / "paper.json", "--free-knots", 2**70)
+    assert out.returncode == 2 and "Traceback" not in out.stderr, out.stderr
+    assert out.stderr.strip() == "hstraj: error: free_knots[0] must be in [0, 1000], got 1.1805916207174113e21"
+
+
+@pytest.mark.parametrize(
+    "command,flag",
+    [("solve", "--plot"), ("solve", "--convergence"), ("demo", "--comparison")],
+)
+def test_a_figure_format_matplotlib_cannot_write_is_refused_before_the_solve(tmp_path, command, flag):
+    # It was matplotlib's ValueError with a traceback, after the whole solve.
+    pytest.importorskip("matplotlib")
+    target = [EXAMPLES / "paper.json"] if command == "solve" else ["--free-knots", 1]
+    out = run(command, *target, flag, tmp_path / "figure.xyz")
+    assert out.returncode == 2 and out.stdout == "", (out.stdout, out.stderr)
+    assert out.stderr.startswith(f"hstraj: error: {flag} '{tmp_path / 'figure.xyz'}': matplotlib cannot write '.xyz'")
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_an_output_that_fails_without_a_file_name_is_named(monkeypatch, tmp_path, capsys):
+    # A write that fails at close (`--csv /proc/version`: EIO) raised an OSError without a
+    # file name: the error line was ": Input/output error".
+    import errno
+
+    import hstraj.cli
+
+    def failing(self, path, dt):
+        raise OSError(errno.EIO, "Input/output error")
+
+    monkeypatch.setattr(hstraj.Trajectory, "to_csv", failing)
+    target = tmp_path / "samples.csv"
+    status = hstraj.cli.main(["solve", str(EXAMPLES / "paper.json"), "--iterations", "1000", "--csv", str(target)])
+    assert status == 2
+    assert capsys.readouterr().err.strip() == f"hstraj: error: {target}: Input/output error"

@@ -213,6 +213,10 @@ def test_uneven_counts_and_the_layout():
         (-1, hstraj.InvalidArgumentError, "free_knots[0]"),
         ([1, 1], hstraj.InvalidArgumentError, "free_knots must have length 3"),
         ([1, 1, 2000], hstraj.InvalidArgumentError, "[0, 1000]"),
+        # Beyond 64 bits: the range error, not an OverflowError from the binding.
+        (2**70, hstraj.InvalidArgumentError, "free_knots[0] must be in [0, 1000], got 1.18"),
+        ([0, -(2**70), 0], hstraj.InvalidArgumentError, "free_knots[1] must be in [0, 1000], got -1.18"),
+        (np.uint64(2**64 - 1), hstraj.InvalidArgumentError, "free_knots[0] must be in [0, 1000]"),
         (1.5, hstraj.ArgumentTypeError, "integer"),
         ("2", hstraj.ArgumentTypeError, "free_knots"),
         (True, hstraj.ArgumentTypeError, "integer"),

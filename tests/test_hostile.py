@@ -2,6 +2,8 @@
 bombs, aborts, errors that are not `HstrajError`, values taken that should be refused. Each
 test failed on the code before its fix."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -30,9 +32,20 @@ def trajectory():
     ],
 )
 def test_sampling_that_cannot_fit_names_dt_the_count_and_the_bytes(trajectory, tmp_path, export):
-    with pytest.raises(InvalidArgumentError, match=r"dt = .* asks for \d+ samples \(.*B\).*use a larger dt") as err:
+    with pytest.raises(
+        InvalidArgumentError, match=r"dt = .* asks for [\d.e+]+ samples \(.*B\).*use a larger dt"
+    ) as err:
         export(trajectory, tmp_path)
     assert err.value.quantity == "dt"
+
+
+def test_an_astronomical_sample_count_is_stated_by_its_exponent(trajectory):
+    # It was printed in full: dt as 300 decimals and the count as 294 digits.
+    with pytest.raises(InvalidArgumentError) as err:
+        trajectory.sample_uniform(1e-300)
+    message = str(err.value)
+    assert re.match(r"dt = 1e-300 asks for \d\.\de\d+ samples \(", message)
+    assert len(message) < 200
 
 
 def test_too_many_sample_times_raise_before_allocating(trajectory):
@@ -645,3 +658,23 @@ def test_a_named_pipe_or_a_directory_is_not_read(tmp_path):
         hstraj.Problem.from_robot(W, J, joint_limits=fifo, max_jerk=15)
     with pytest.raises(InvalidArgumentError, match="not a regular file"):
         hstraj.Result.from_json(tmp_path)
+
+
+@pytest.mark.parametrize("write", ["trajectory", "convergence", "side by side"])
+def test_a_figure_format_matplotlib_cannot_write_is_refused_before_drawing(tmp_path, write):
+    # matplotlib's ValueError (not an HstrajError) came from `savefig`, after the drawing.
+    pytest.importorskip("matplotlib")
+    from hstraj import plotting
+
+    result = hstraj.solve(P, method="hs", iterations=1000)
+    draw = {
+        "trajectory": lambda path: result.plot(path),
+        "convergence": lambda path: result.plot_convergence(path),
+        "side by side": lambda path: plotting.plot_side_by_side([result, result], path),
+    }[write]
+    with pytest.raises(InvalidArgumentError, match=r"'\.xyz' figures \(it writes .*png.*\)") as err:
+        draw(tmp_path / "figure.XYZ")
+    assert err.value.quantity == "path"
+    assert not (tmp_path / "figure.XYZ").exists()
+    draw(tmp_path / "figure.SVG")  # matplotlib takes an extension in any case
+    assert (tmp_path / "figure.SVG").read_bytes().startswith(b"<?xml")

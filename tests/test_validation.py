@@ -192,6 +192,13 @@ CASES = [
     ("negative x0", lambda: hstraj.solve(P, method="sqp", x0=[1.0, -1.0, 1.0, 1.0]), ValueError, ["x0[1]", "-1"]),
     ("not a problem", lambda: hstraj.solve({"waypoints": W}), TypeError, ["hstraj.Problem", "dict"]),
     ("compare seeds", lambda: hstraj.compare(P, seeds=0, verbose=False), ValueError, ["seeds", "0"]),
+    # Refused before any solve (it ran out of memory building the list of seeds).
+    (
+        "compare seeds beyond the maximum",
+        lambda: hstraj.compare(P, seeds=2**70, verbose=False),
+        ValueError,
+        ["seeds", "[1, 10000]", "1180591620717411303424"],
+    ),
     (
         "x0 of wrong length for ipopt",
         lambda: hstraj.solve(P, method="ipopt", x0=[1.0, 1.0]),

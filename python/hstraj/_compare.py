@@ -14,6 +14,11 @@ from ._result import Result
 from ._solve import solve
 from ._validate import as_int
 
+#: Most seeds a comparison takes: each seed costs three 200,000-iteration searches (about a
+#: tenth of a second on the paper's problem), so 10,000 seeds are already an hour's work; a
+#: larger count is a mistake, refused before any solve.
+MAX_SEEDS = 10_000
+
 
 @dataclass(frozen=True)
 class MethodSummary:
@@ -93,6 +98,12 @@ def _is_paper_problem(problem: Problem) -> bool:
     )
 
 
+def _outcome(result: Result) -> Tuple[float, float, bool]:
+    """What a comparison keeps of a solve (a result also holds its search's history and its
+    trajectory: up to `MAX_SEEDS` of them at once would be memory for nothing)."""
+    return result.total_time, result.wall_time, result.feasible
+
+
 def compare(problem: Problem, seeds: int = 20, *, verbose: bool = True) -> Comparison:
     """Run HS at 10,000 and at 200,000 iterations, SQP from the naive start and the hybrid
     (HS 200,000 then SLSQP) with seeds ``0 .. seeds - 1`` (SQP is deterministic: once), and
@@ -100,8 +111,8 @@ def compare(problem: Problem, seeds: int = 20, *, verbose: bool = True) -> Compa
     if not isinstance(problem, Problem):
         raise wrong_type(f"problem must be an hstraj.Problem, got {type(problem).__name__}", "problem")
     count = as_int("seeds", seeds)
-    if count < 1:
-        raise invalid(f"seeds must be at least 1, got {count}", "seeds", value=count)
+    if not 1 <= count <= MAX_SEEDS:
+        raise invalid(f"seeds must be in [1, {MAX_SEEDS}], got {count}", "seeds", value=count)
     plans: List[Tuple[str, Dict[str, Any], int]] = [
         ("HS, 10,000 iterations", dict(method="hs", iterations=10_000), count),
         ("HS, 200,000 iterations", dict(method="hs", iterations=200_000), count),
@@ -120,15 +131,8 @@ def compare(problem: Problem, seeds: int = 20, *, verbose: bool = True) -> Compa
     for name, settings, repeats in plans:
         seeded = settings["method"] != "sqp"  # SLSQP is deterministic and takes no seed
         seed_options: List[Dict[str, Any]] = [{"seed": s} if seeded else {} for s in range(repeats)]
-        results: List[Result] = [solve(problem, **settings, **seed) for seed in seed_options]
-        summaries.append(
-            MethodSummary(
-                name,
-                np.array([r.total_time for r in results]),
-                np.array([r.wall_time for r in results]),
-                all(r.feasible for r in results),
-            )
-        )
+        total_times, wall_times, feasible = zip(*(_outcome(solve(problem, **settings, **o)) for o in seed_options))
+        summaries.append(MethodSummary(name, np.array(total_times), np.array(wall_times), all(feasible)))
     best = min(m.best for m in summaries if m.feasible) if any(m.feasible for m in summaries) else float("nan")
     comparison = Comparison(summaries, best, dict(PAPER_RESULTS) if _is_paper_problem(problem) else None)
     if verbose:

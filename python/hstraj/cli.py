@@ -11,6 +11,7 @@ Exit status: 0 on success, 1 when the result is not feasible, 2 on bad input, 13
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import sys
@@ -23,8 +24,12 @@ from ._paper import PAPER_RESULTS, paper_problem
 from ._result import Result
 from ._rosbag import check_new_bag, check_topic
 from ._solve import METHODS, solve
+from .plotting import check_figure_path
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_BAD_INPUT = 0, 1, 2
+
+#: Flags that write a figure: their files' formats are checked before any solving.
+FIGURE_FLAGS = ("plot", "comparison", "convergence")
 
 #: Flags that need an optional extra: the flag, the module it imports, the extra to install.
 FLAG_EXTRAS = (
@@ -128,24 +133,42 @@ def report(result: Result, args: argparse.Namespace) -> int:
     return EXIT_OK if result.feasible else EXIT_INFEASIBLE
 
 
+@contextlib.contextmanager
+def naming(path):
+    """An OSError while writing `path` names it: a write that fails at close (`--csv
+    /proc/version`: EIO) raised one without a file name, and the error line said only
+    ": Input/output error"."""
+    try:
+        yield
+    except OSError as err:
+        if err.filename is None:
+            err.filename = os.fspath(path)
+        raise
+
+
 def write_outputs(result: Result, args: argparse.Namespace) -> None:
     if getattr(args, "output", None):
-        result.to_json(args.output)
+        with naming(args.output):
+            result.to_json(args.output)
         print(f"result written to {args.output}")
     if getattr(args, "csv", None):
-        rows = result.trajectory.to_csv(args.csv, dt=args.dt)
+        with naming(args.csv):
+            rows = result.trajectory.to_csv(args.csv, dt=args.dt)
         print(f"{rows} samples (dt = {args.dt} s) written to {args.csv}")
     if args.plot:
-        result.trajectory.plot(args.plot, units=args.units)
+        with naming(args.plot):
+            result.trajectory.plot(args.plot, units=args.units)
         print(f"figure written to {args.plot}")
     if getattr(args, "rosbag", None):
         # ROS expects radians: a problem in degrees is converted.
         degrees = args.units == "deg"
-        result.trajectory.to_rosbag(args.rosbag, topic=args.topic, convert_degrees=degrees)
+        with naming(args.rosbag):
+            result.trajectory.to_rosbag(args.rosbag, topic=args.topic, convert_degrees=degrees)
         converted = " (converted from degrees)" if degrees else ""
         print(f"ROS 2 bag written to {args.rosbag}: one JointTrajectory on {args.topic}{converted}")
     if getattr(args, "convergence", None):
-        result.plot_convergence(args.convergence)
+        with naming(args.convergence):
+            result.plot_convergence(args.convergence)
         print(f"convergence figure written to {args.convergence}")
 
 
@@ -261,6 +284,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"hstraj: error: {missing}", file=sys.stderr)
         return EXIT_BAD_INPUT
     try:
+        for flag in FIGURE_FLAGS:
+            if getattr(args, flag, None):
+                check_figure_path(getattr(args, flag), f"--{flag}")
         return args.run(args)
     except HstrajError as err:  # bad input, the problem file's included; anything else is a bug
         print(f"hstraj: error: {err}", file=sys.stderr)

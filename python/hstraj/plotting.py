@@ -8,9 +8,12 @@ drawn around it. `plot_convergence` draws the best total time against iteration.
 
 from __future__ import annotations
 
+import os
 from typing import TYPE_CHECKING, Optional, Sequence
 
 import numpy as np
+
+from ._errors import invalid, shown
 
 if TYPE_CHECKING:
     from ._result import Result
@@ -25,6 +28,29 @@ def _pyplot():
     except ImportError as err:  # pragma: no cover - depends on the environment
         raise ImportError('plotting needs matplotlib: pip install "hstraj[plot]"') from err
     return plt
+
+
+def check_figure_path(path, quantity: str = "path") -> None:
+    """Refuse a figure file whose extension matplotlib cannot write, before anything is
+    drawn (and, from the command line, before the solve): matplotlib's own ValueError came
+    only at `savefig`, after the work. A path without an extension is matplotlib's default
+    format; a file object is not checked."""
+    if not isinstance(path, (str, os.PathLike)):
+        return
+    extension = os.path.splitext(os.fspath(path))[1][1:].lower()
+    if not extension:
+        return
+    _pyplot()  # the ImportError that names the extra, where matplotlib is missing
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if extension not in formats:
+        raise invalid(
+            f"{quantity} {shown(os.fspath(path))}: matplotlib cannot write '.{extension}' figures"
+            f" (it writes {', '.join(sorted(formats))})",
+            quantity,
+            value=os.fspath(path),
+        )
 
 
 def draw_via_boxes(
@@ -63,6 +89,7 @@ def draw_via_boxes(
 
 def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, units: str = "deg", samples: int = 2000):
     """Position, velocity, acceleration and jerk of every joint; returns the figure."""
+    check_figure_path(path)
     plt = _pyplot()
     problem = trajectory.problem
     t = np.linspace(0.0, trajectory.duration, samples)
@@ -123,6 +150,7 @@ def plot_trajectory(trajectory: "Trajectory", path: Optional[str] = None, *, uni
 
 def plot_convergence(result: "Result", path: Optional[str] = None):
     """Best total time against iteration (one line per run when there are several)."""
+    check_figure_path(path)
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     runs = result.runs or [result]
@@ -147,6 +175,7 @@ def plot_side_by_side(results: "Sequence[Result]", path: Optional[str] = None, *
     """Motions of the same problem side by side, one column each: every joint's velocity,
     acceleration and jerk as a fraction of its limit (dashed: the limits), and position, all
     on one time axis, knots marked. Shows how much of the limits each motion uses."""
+    check_figure_path(path)
     plt = _pyplot()
     rows = [
         ("position", None),

@@ -67,6 +67,32 @@ impl CoreProblem {
 /// One native solve as Python sees it: the decision vector, the status, the iterations.
 type NativeRunTuple<'py> = (Bound<'py, PyArray1<f64>>, &'static str, usize);
 
+/// One entry of `free_knots` (an int; `hstraj.Problem` checked the type) as a count, else the
+/// core's range error with the value given: an int beyond 64 bits (`2**70`) is out of range,
+/// not an `OverflowError`.
+fn free_knot_count(entry: usize, value: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let out_of_range = |shown: f64| {
+        to_py(HstrajError::OutOfRange {
+            quantity: "free_knots",
+            index: crate::error::Index::Entry(entry),
+            range: crate::problem::FREE_KNOTS_RANGE,
+            value: shown,
+        })
+    };
+    if value.is_instance_of::<pyo3::types::PyBool>() || !value.is_instance_of::<pyo3::types::PyInt>() {
+        return Err(wrong_type("free_knots", format!("free_knots[{entry}] must be an integer, got {}", value.repr()?)));
+    }
+    match value.extract::<i64>() {
+        Ok(count) => usize::try_from(count).map_err(|_| out_of_range(count as f64)),
+        // Beyond 64 bits: shown as the nearest float (an int beyond 1e308 as infinite).
+        Err(_) => Err(out_of_range(value.extract::<f64>().unwrap_or(if value.lt(0)? {
+            f64::NEG_INFINITY
+        } else {
+            f64::INFINITY
+        }))),
+    }
+}
+
 #[pymethods]
 impl CoreProblem {
     #[new]
@@ -81,7 +107,7 @@ impl CoreProblem {
         max_position: Option<PyReadonlyArray1<'_, f64>>,
         time_weight: f64,
         jerk_weight: f64,
-        free_knots: Option<Vec<i64>>,
+        free_knots: Option<Vec<Bound<'_, PyAny>>>,
         end_states: Option<[PyReadonlyArray1<'_, f64>; 4]>,
         via_tolerance: Option<PyReadonlyArray2<'_, f64>>,
     ) -> PyResult<Self> {
@@ -124,20 +150,8 @@ impl CoreProblem {
             problem = problem.with_end_states(states).map_err(to_py)?;
         }
         if let Some(counts) = free_knots {
-            let counts = counts
-                .iter()
-                .enumerate()
-                .map(|(i, &e)| {
-                    usize::try_from(e).map_err(|_| {
-                        to_py(HstrajError::OutOfRange {
-                            quantity: "free_knots",
-                            index: crate::error::Index::Entry(i),
-                            range: "[0, 1000]",
-                            value: e as f64,
-                        })
-                    })
-                })
-                .collect::<PyResult<Vec<usize>>>()?;
+            let counts =
+                counts.iter().enumerate().map(|(i, e)| free_knot_count(i, e)).collect::<PyResult<Vec<usize>>>()?;
             problem = problem.with_free_knots(&counts).map_err(to_py)?;
         }
         if let Some(tolerance) = &via_tolerance {
