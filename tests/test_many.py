@@ -2,6 +2,8 @@
 LocalCluster), and its argument checks."""
 
 import pickle
+import subprocess
+import sys
 from concurrent.futures import Future, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
@@ -49,7 +51,7 @@ def test_a_small_batch_is_solved_here(batch, expected, monkeypatch):
     def no_pool(*args):
         raise AssertionError("a pool was started")
 
-    monkeypatch.setattr(hstraj._batch, "_local_pool", no_pool)
+    monkeypatch.setattr(hstraj._batch, "_LocalPool", no_pool)
     assert totals(hstraj.solve_many(batch, method="sqp")) == expected
 
 
@@ -147,3 +149,28 @@ def test_a_lost_task_costs_only_its_own_problems(batch, expected):
     assert totals([outcomes[i] for i in (0, 1, 4, 5)]) == [expected[i] for i in (0, 1, 4, 5)]
     with LosesOneTask() as pool, pytest.raises(BrokenProcessPool):
         hstraj.solve_many(batch, executor=pool, method="sqp", batch_size=2, raise_errors=True)
+
+
+UNGUARDED_SCRIPT = """
+import hstraj
+from hstraj import _batch
+
+_batch.POOL_START_UP = 0.0  # a pool, as for a batch worth one
+problems = [hstraj.paper_problem().with_free_knots(0)] * 4
+results = hstraj.solve_many(problems, method="sqp")  # no `if __name__ == "__main__":`
+print("results:", [type(r).__name__ for r in results])
+"""
+
+
+def test_a_script_without_the_main_guard_gets_its_results_and_is_told_why(tmp_path):
+    # Each spawned worker ran the script again and died; the batch came back as
+    # BrokenProcessPool in place of 3 of 4 results after three tries per batch (22 s).
+    script = tmp_path / "unguarded.py"
+    script.write_text(UNGUARDED_SCRIPT)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "results: ['Result', 'Result', 'Result', 'Result']"
+    assert "RuntimeWarning: hstraj.solve_many: no worker process could start" in out.stderr
+    assert 'if __name__ == "__main__":' in out.stderr
+    # What each worker said as it died: hstraj's error, not multiprocessing's.
+    assert "HstrajError: solve_many was called as a worker process started" in out.stderr

@@ -13,11 +13,12 @@ import tempfile
 import threading
 import time
 import uuid
+import warnings
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Union, cast
 
-from ._errors import invalid, shown, wrong_type
+from ._errors import HstrajError, invalid, shown, wrong_type
 from ._hs import one_thread_per_solve, stopped_by
 from ._problem import Problem
 from ._result import Result
@@ -125,18 +126,47 @@ def _workers(executor: Optional[Executor]) -> int:
     return os.cpu_count() or 1
 
 
-def _local_pool(method: Optional[str], workers: int) -> Executor:
-    """Threads for the methods whose solves run without the GIL (`Method.gil_free`: Harmony
-    Search alone, whose Rust core releases it; 1,000 paper-size problems: 2.6 s on threads,
-    4.1 s on processes, 5.1 s in a loop); processes for every
-    method with a local solver, which holds the GIL in SciPy or casadi (5.1 s on processes,
-    10.5 s on threads, 7.9 s in a loop). BENCHMARKS.md, "Many problems"."""
-    if METHODS[method or "auto"].gil_free:
-        return ThreadPoolExecutor(max_workers=workers)
-    # Each worker's solves use one BLAS thread, as every solve does (`_blas`): a thread per
-    # core in every worker fought over the cores (200 paper-size problems: 9.1 s instead of
-    # 1.5 s on 2 workers, BENCHMARKS.md, "Many problems").
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+#: What a worker process that cannot start says, and what `solve_many` warns of then.
+WORKERS_CANNOT_START = (
+    "worker processes start by importing the main script, so a script that calls"
+    ' solve_many must call it under `if __name__ == "__main__":` (else each worker runs the'
+    " script again, solve_many included)"
+)
+
+
+def _worker_started(started) -> None:
+    """A worker process's initializer: it runs once the worker has imported the main
+    script, so a pool whose `started` is still unset has had no worker that could work."""
+    started.set()
+
+
+class _LocalPool:
+    """A local pool (`executor`) and, for a process pool, the event its first worker to
+    start sets (`started`; None for threads)."""
+
+    def __init__(self, method: Optional[str], workers: int) -> None:
+        """Threads for the methods whose solves run without the GIL (`Method.gil_free`:
+        Harmony Search alone, whose Rust core releases it; 1,000 paper-size problems: 2.6 s
+        on threads, 4.1 s on processes, 5.1 s in a loop); processes for every method with a
+        local solver, which holds the GIL in SciPy or casadi (5.1 s on processes, 10.5 s on
+        threads, 7.9 s in a loop). BENCHMARKS.md, "Many problems"."""
+        self.started: Any = None
+        self.executor: Executor
+        if METHODS[method or "auto"].gil_free:
+            self.executor = ThreadPoolExecutor(max_workers=workers)
+            return
+        # Each worker's solves use one BLAS thread, as every solve does (`_blas`): a thread
+        # per core in every worker fought over the cores (200 paper-size problems: 9.1 s
+        # instead of 1.5 s on 2 workers, BENCHMARKS.md, "Many problems").
+        context = multiprocessing.get_context("spawn")
+        self.started = context.Event()
+        self.executor = ProcessPoolExecutor(
+            max_workers=workers, mp_context=context, initializer=_worker_started, initargs=(self.started,)
+        )
+
+    def none_started(self) -> bool:
+        """Whether this is a process pool none of whose workers got as far as working."""
+        return self.started is not None and not self.started.is_set()
 
 
 def solve_many(
@@ -157,7 +187,8 @@ def solve_many(
         Rust search releases the GIL), else a process pool (the local solvers hold it),
         each measured the faster (BENCHMARKS.md, "Many problems"). The pool starts its
         processes with "spawn", so a script that calls this needs the usual
-        ``if __name__ == "__main__":`` guard.
+        ``if __name__ == "__main__":`` guard (without it no worker can start: the problems
+        are then solved here, one after another, with a RuntimeWarning that says so).
     raise_errors : by default a problem whose solve raises gets that error (an
         `HstrajError`, say) in its place in the list, and the others are solved all the same;
         a task that fails as a whole (a cluster that lost it) gives its error to each
@@ -182,6 +213,11 @@ def solve_many(
     starting worker processes would cost more than it saves (the first problem, timed here,
     says so) is solved in this process.
     """
+    # A spawned worker process still importing the main script (multiprocessing's own test,
+    # `_check_not_importing_main`): the script has no main guard and runs again here. Starting
+    # a pool from it would fail with multiprocessing's RuntimeError; this says why at once.
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        raise HstrajError(f"solve_many was called as a worker process started: {WORKERS_CANNOT_START}")
     if isinstance(problems, Problem) or not hasattr(problems, "__iter__"):
         raise wrong_type(
             f"solve_many takes an iterable of problems, got {type(problems).__name__} (for one problem: solve)",
@@ -297,10 +333,27 @@ def _solve_all(
             if not lost:
                 return
             with _own_pool(method, min(workers, len(lost)), stop) as pool:
-                lost = _run_round(pool, lost, batches, options, done, raise_errors, keep_broken=False, **channel)
+                lost = _run_round(
+                    pool.executor, lost, batches, options, done, raise_errors, keep_broken=False, **channel
+                )
+                if lost and pool.none_started():
+                    # No worker could start (a script without the main guard: each died
+                    # running it again): another pool would die the same way, three times
+                    # per batch, so the batches are solved here instead.
+                    warnings.warn(
+                        "hstraj.solve_many: no worker process could start, so the problems were solved"
+                        f" here, one after another; {WORKERS_CANNOT_START}",
+                        RuntimeWarning,
+                        stacklevel=3,
+                    )
+                    for start in lost:
+                        done.record(start, _solve_batch(batches[start], options), raise_errors)
+                    return
         while lost:
             with _own_pool(method, 1, stop) as pool:
-                while lost and not _run_round(pool, [lost.pop(0)], batches, options, done, raise_errors, **channel):
+                while lost and not _run_round(
+                    pool.executor, [lost.pop(0)], batches, options, done, raise_errors, **channel
+                ):
                     pass
 
 
@@ -354,18 +407,18 @@ def _run_round(
 
 
 @contextlib.contextmanager
-def _own_pool(method: Optional[str], workers: int, stop: threading.Event) -> Iterator[Executor]:
-    """A local pool (`_local_pool`) that is gone when the block is left: left early (Ctrl-C,
+def _own_pool(method: Optional[str], workers: int, stop: threading.Event) -> Iterator[_LocalPool]:
+    """A local pool (`_LocalPool`) that is gone when the block is left: left early (Ctrl-C,
     an error raised), its processes are terminated, not waited for, and `stop` is set, which
     stops the searches of its threads."""
-    pool = _local_pool(method, workers)
+    pool = _LocalPool(method, workers)
     try:
         yield pool
     except BaseException:
         stop.set()
-        _terminate(pool)
+        _terminate(pool.executor)
         raise
-    pool.shutdown(wait=True)
+    pool.executor.shutdown(wait=True)
 
 
 def _terminate(pool: Executor) -> None:
