@@ -1,13 +1,14 @@
 """Whether a smaller portfolio keeps the free-knot default's optima: the default's last level
 (its own four starts, `RANDOM_STARTS` random ones that `COUNTED` and IPOPT follow, and
 `NATIVE_RANDOM_STARTS` more solved natively alone) against the same level with the random
-starts replaced by k random starts (all followed) or by the end points of k Harmony Search
-runs on the level's problem (`method="hs"`, the issue's "Harmony Search starts"), on the
-paper's problem and the 18 random problems of `free_knots.py` at e = 1 and 2 (the levels
-that take random starts). Per problem and variant: the wall time of one solve and the total
-time's gap to the default's. The table of BENCHMARKS.md "Session 22".
+starts replaced by k random starts (all followed), by the k shortest of n random starts
+(`screened:n:k`), or by the end points of k Harmony Search runs on the level's problem
+(`method="hs"`, the issue's "Harmony Search starts"), on the paper's problem and the 18
+random problems of `free_knots.py` at e = 1 and 2 (the levels that take random starts).
+Per problem and variant: the wall time of one solve and the total time's gap to the
+default's. The table of BENCHMARKS.md "Session 22".
 
-    python benches/portfolio_size.py [--variants default random:8 hs:8:5000 ...]
+    python benches/portfolio_size.py [--variants default random:8 hs:8:5000 screened:1000:8 ...]
 """
 
 from __future__ import annotations
@@ -36,6 +37,9 @@ def starts_of(variant: str):
             return []
         if kind == "random":
             return DEFAULT_RANDOM_STARTS(problem, int(numbers[0]), seed)
+        if kind == "screened":  # the k shortest of n random starts (each scaled to feasibility)
+            drawn = DEFAULT_RANDOM_STARTS(problem, int(numbers[0]), seed)
+            return sorted(drawn, key=lambda z: z[: problem.n_intervals].sum())[: int(numbers[1])]
         runs, iterations = int(numbers[0]), int(numbers[1])
         searched = hstraj.solve(problem, "hs", iterations=iterations, runs=runs, seed=0)
         return [run.x for run in (searched.runs or [searched])]
