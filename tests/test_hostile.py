@@ -678,3 +678,15 @@ def test_a_figure_format_matplotlib_cannot_write_is_refused_before_drawing(tmp_p
     assert not (tmp_path / "figure.XYZ").exists()
     draw(tmp_path / "figure.SVG")  # matplotlib takes an extension in any case
     assert (tmp_path / "figure.SVG").read_bytes().startswith(b"<?xml")
+
+
+def test_vias_after_checks_its_time_as_sampling_does(trajectory):
+    # A NaN counted every via-point as passed, and a string raised numpy's TypeError.
+    times, remaining = trajectory.vias_after(0.0)
+    assert list(remaining) == list(range(1, len(times)))
+    with pytest.raises(InvalidArgumentError, match=r"t\[0\] = NaN is outside the trajectory's time range"):
+        trajectory.vias_after(float("nan"))
+    with pytest.raises(InvalidArgumentError, match="outside the trajectory's time range"):
+        trajectory.vias_after(trajectory.duration + 1.0)
+    with pytest.raises(hstraj.ArgumentTypeError, match="t must be a real number"):
+        trajectory.vias_after("1")

@@ -138,7 +138,9 @@ class Trajectory:
     def vias_after(self, t: float) -> "tuple[np.ndarray, np.ndarray]":
         """The times of the via-points, and the indices of those not yet passed at time `t`
         (a via-point at `t` exactly counts as passed): what a continuation from `t` keeps
-        (`Problem.continuing`, `remainder`)."""
+        (`Problem.continuing`, `remainder`). `t` is checked as `sample` checks it (a NaN
+        counted every via-point as passed)."""
+        t = float(self.sample(as_float("t", t)).time[0])
         via_times = self._knot_times[self._problem.knot_kinds == "via"]
         return via_times, np.flatnonzero(via_times > t)
 
