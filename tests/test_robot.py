@@ -152,6 +152,19 @@ def test_jerk_error_has_the_joint_index(files):
         ("bad.yaml", "joint_limits: {a: {has_velocity_limits: yes please}}", ["has_velocity_limits", "true or false"]),
         ("bad.yaml", "joint_limits: {a: {has_jerk_limits: true, max_jerk: .nan}}", ["joint_limits.a", "NaN"]),
         ("bad.yaml", "joint_limits: {a: {has_jerk_limits: true, max_jerk: true}}", ["max_jerk must be a number"]),
+        # A quoted number is a YAML string, which MoveIt refuses too (it was taken as 1).
+        (
+            "bad.yaml",
+            'joint_limits: {a: {has_velocity_limits: true, max_velocity: "1"}}',
+            ["joint_limits.a", "max_velocity must be a number", "'1'"],
+        ),
+        # Infinite limits: the Problem's error named neither the file nor the joint.
+        ("bad.yaml", "joint_limits: {a: {has_jerk_limits: true, max_jerk: .inf}}", ["bad.yaml", "max_jerk is inf"]),
+        (
+            "bad.urdf",
+            "<robot><joint name='a' type='revolute'><limit velocity='1e999'/></joint></robot>",
+            ["bad.urdf", "'a'", "velocity is inf", "must be finite"],
+        ),
     ],
 )
 def test_malformed_files_are_named(tmp_path, name, text, words):

@@ -59,9 +59,12 @@ UNBOUNDED = 0.25 * 1.7976931348623157e308
 STATIC_TYPES = ("fixed", "floating", "planar")
 
 
-def _number(value, where: str, key: str) -> float:
-    """A YAML or XML number, with an error naming the file, joint and key."""
-    if isinstance(value, bool):
+def _number(value, where: str, key: str, text: bool = False) -> float:
+    """A YAML number, or with `text` an XML attribute's text (a URDF's numbers are attribute
+    text; a YAML string is not a number: MoveIt refuses ``max_velocity: "1"``), finite, with
+    an error naming the file, joint and key (an infinite limit reached the `Problem`, whose
+    error named neither)."""
+    if isinstance(value, bool) or (isinstance(value, str) and not text):
         raise wrong_type(f"{where}: {key} must be a number, got {shown(value)}", key, value)
     try:
         number = float(value)
@@ -69,6 +72,8 @@ def _number(value, where: str, key: str) -> float:
         raise wrong_type(f"{where}: {key} must be a number, got {shown(value)}", key, value) from None
     if math.isnan(number):
         raise invalid(f"{where}: {key} is NaN", key, value=number)
+    if math.isinf(number):
+        raise invalid(f"{where}: {key} is {number} (a limit must be finite)", key, value=number)
     return number
 
 
@@ -105,14 +110,14 @@ def _urdf_joint(path: Path, name: str, joint) -> UrdfJoint:
     if limit is not None:
         where = f"{path}: joint {shown(name)} <limit>"
         if limit.get("velocity") is not None:
-            entry["max_velocity"] = _number(limit.get("velocity"), where, "velocity")
+            entry["max_velocity"] = _number(limit.get("velocity"), where, "velocity", text=True)
         # A continuous joint has no position limits whatever its <limit> says. Where one of
         # lower and upper is given the other is the specification's default, 0; where
         # neither is, the URDF gives no position limits.
         given = [limit.get("lower"), limit.get("upper")]
         if type_ != "continuous" and any(v is not None for v in given):
             for attribute, quantity, value in zip(("lower", "upper"), ("min_position", "max_position"), given):
-                entry[quantity] = 0.0 if value is None else _number(value, where, attribute)
+                entry[quantity] = 0.0 if value is None else _number(value, where, attribute, text=True)
     mimic = children.get("mimic")
     return UrdfJoint(type_, entry, None if mimic is None else str(mimic.get("joint", "")))
 
