@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import hstraj
+from hstraj._rosbag import check_topic
 
 rosbag2 = pytest.importorskip("rosbags.rosbag2")
 typesys = pytest.importorskip("rosbags.typesys")
@@ -68,12 +69,14 @@ def test_uniform_samples_names_and_units_as_given(tmp_path, paper_result):
 
 def test_bad_topic_and_existing_directory_are_refused(tmp_path, paper_result):
     trajectory = paper_result.trajectory
-    for topic in ("", "/a//b", "/9lives", "/has space", "/trailing/"):
+    for topic in ("", "/a//b", "/9lives", "/has space", "/trailing/", "/" + "a" * 247, "a" * 247):
         with pytest.raises(hstraj.InvalidArgumentError, match="topic"):
             trajectory.to_rosbag(tmp_path / "never", topic=topic)
     with pytest.raises(hstraj.ArgumentTypeError):
         trajectory.to_rosbag(tmp_path / "never", topic=7)
     assert not (tmp_path / "never").exists()
+    # rmw's longest (`RMW_TOPIC_MAX_NAME_LENGTH`, 247) is taken; a 100,000-character one was.
+    assert check_topic("a" * 246) == "/" + "a" * 246
     (tmp_path / "taken").mkdir()
     with pytest.raises(FileExistsError):
         trajectory.to_rosbag(tmp_path / "taken")

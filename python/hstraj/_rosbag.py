@@ -35,12 +35,26 @@ def _rosbags():
     return Writer, WriterError, get_typestore(Stores.ROS2_HUMBLE)
 
 
+#: The longest fully qualified topic name ROS 2 takes: rmw's `RMW_TOPIC_MAX_NAME_LENGTH`
+#: (255, less 8 reserved for the middleware's prefixes).
+TOPIC_MAX_LENGTH = 255 - 8
+
+
 def check_topic(topic) -> str:
     """A ROS 2 topic name: ``/``-separated tokens of letters, digits and underscores, none
-    starting with a digit, no empty token (the rules of rcl's topic name validation that
-    apply to a fully qualified name, without substitutions)."""
+    starting with a digit, no empty token, at most `TOPIC_MAX_LENGTH` characters fully
+    qualified (the rules of rmw's and rcl's topic name validation that apply to a fully
+    qualified name, without substitutions)."""
     if not isinstance(topic, str):
         raise wrong_type(f"topic must be a string, got {shown(topic)}", "topic", topic)
+    qualified = len(topic) + (0 if topic.startswith("/") else 1)
+    if qualified > TOPIC_MAX_LENGTH:
+        raise invalid(
+            f"topic {shown(topic)} is {qualified} characters long fully qualified; ROS 2 takes at most"
+            f" {TOPIC_MAX_LENGTH}",
+            "topic",
+            value=shown(topic),
+        )
     tokens = topic[1:].split("/") if topic.startswith("/") else topic.split("/")
     for token in tokens:
         if not token or token[0].isdigit() or not all(c.isascii() and (c.isalnum() or c == "_") for c in token):
