@@ -433,13 +433,16 @@ where
     } else {
         starts
     };
-    (0..runs as u64)
-        .into_par_iter()
-        .map(|r| {
-            let config = HarmonyConfig { seed: config.seed.wrapping_add(r), ..config.clone() };
-            harmony_search_from(&mut make_fitness(), &config, control, starts)
-        })
-        .collect()
+    let run = |r: u64| {
+        let config = HarmonyConfig { seed: config.seed.wrapping_add(r), ..config.clone() };
+        harmony_search_from(&mut make_fitness(), &config, control, starts)
+    };
+    // One run on the calling thread: through rayon it waited for a free worker of the pool,
+    // behind any other caller's queued tasks (the Python binding's concurrent calls).
+    if runs == 1 {
+        return std::iter::once(run(0)).collect();
+    }
+    (0..runs as u64).into_par_iter().map(run).collect()
 }
 
 /// Starts for the memory: each as long as the search's variables, finite, at most `hms`.

@@ -7,6 +7,7 @@ import subprocess
 import sys
 import textwrap
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -108,3 +109,22 @@ def test_the_first_time_limited_solve_of_a_process_does_not_spend_its_limit_on_i
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
     assert float(out.stdout) < PAPER_OPTIMUM - 0.1
+
+
+@pytest.mark.slow
+def test_a_time_limit_holds_beside_another_solve_on_another_thread():
+    # The core's parallel work shared rayon's one global pool, whose workers take every task
+    # of a running portfolio before a newly injected one: beside an unlimited free-knot solve
+    # the limited one's native solves started only after its deadline, and it returned the
+    # motion without free knots (8.530954 s) after 0.9 s. Each call has a pool of its own now.
+    limited = hstraj.paper_problem().with_free_knots(1)
+    hstraj.solve(limited, time_limit=0.05)  # this process's first solves' imports, out of the way
+    other = threading.Thread(target=hstraj.solve, args=(hstraj.paper_problem().with_free_knots(2),))
+    other.start()
+    time.sleep(0.3)  # the other solve into its last level (42 starts in both variable sets: most of its 0.9 s)
+    try:
+        result = hstraj.solve(limited, time_limit=0.3)
+    finally:
+        other.join()
+    assert result.total_time < PAPER_OPTIMUM - 0.5  # the e = 1 optimum is 7.874780
+    assert_respects_limits_densely(result)

@@ -4,6 +4,7 @@
 mod arrays;
 mod config;
 mod errors;
+mod pools;
 mod problem;
 mod reduced;
 mod results;

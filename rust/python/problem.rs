@@ -12,6 +12,7 @@ use pyo3::types::PyList;
 use super::arrays::{matrix, sized, slice, vector, DECISION_HINT};
 use super::config::PyHarmonyConfig;
 use super::errors::{internal_error, to_py, wrong_type};
+use super::pools::Lease;
 use super::reduced::PyReducedNlp;
 use super::results::{PyEvaluation, PyScore, PySearchRun};
 use super::simultaneous::{Pair, PySimultaneousModel};
@@ -427,7 +428,7 @@ impl CoreProblem {
         };
         let progress: Option<Py<PyAny>> = progress.map(Bound::unbind);
         let (harmony, constraints, runs) = (&config.core, config.constraints, config.runs);
-        let outcome = run_detached(py, &control, progress.as_ref(), || {
+        let outcome = run_detached(py, &control, progress.as_ref(), runs, || {
             harmony_search_runs_from(problem, harmony, constraints, runs, &control, &starts, fill_memory)
         });
         let results = match outcome {
@@ -506,17 +507,17 @@ impl CoreProblem {
         }
         let variables = per_start("variables", variables, rows, native::Variables::Raw, native::Variables::from_name)?;
         let inertia = per_start("inertia", inertia, rows, InertiaTest::Signs, InertiaTest::from_name)?;
-        let outcome = run_detached(py, &control, None, || {
+        let outcome = run_detached(py, &control, None, rows, || {
             let prepared = native::Prepared::new(&self.problem);
-            starts
-                .par_iter()
-                .zip(&variables)
-                .zip(&inertia)
-                .map(|((z, &variables), &inertia)| {
-                    let options = Options { inertia, ..options.clone() };
-                    native::solve_prepared(&prepared, z, &options, variables, &control)
-                })
-                .collect::<Vec<_>>()
+            let solve = |((z, &variables), &inertia): ((&&[f64], &native::Variables), &InertiaTest)| {
+                let options = Options { inertia, ..options.clone() };
+                native::solve_prepared(&prepared, z, &options, variables, &control)
+            };
+            if rows == 1 {
+                // On this thread (`run_detached` gives a single task no pool).
+                return starts.iter().zip(&variables).zip(&inertia).map(solve).collect::<Vec<_>>();
+            }
+            starts.par_iter().zip(&variables).zip(&inertia).map(solve).collect::<Vec<_>>()
         });
         let runs = match outcome {
             (Err(panic), _) => return Err(internal_error(&panic)),
@@ -554,22 +555,39 @@ fn per_start<T: Clone>(
     }
 }
 
-/// Runs `work` on a scoped thread without the GIL. This thread waits for it, waking every
-/// 20 ms to check for Ctrl-C (signals reach the main thread only) and to feed `progress`
-/// the iterations done; a Python error there (Ctrl-C's `KeyboardInterrupt` among them) asks
-/// `work` to stop through `control`. Returns `work`'s result (or its panic's message) and
-/// that error.
+/// Runs `work` on a scoped thread without the GIL, its parallel work (`tasks` of them) on a
+/// pool of its own (`pools::Lease`: a concurrent call's tasks do not wait for this one's).
+/// This thread waits for it, waking every 20 ms to check for Ctrl-C (signals reach the main
+/// thread only) and to feed `progress` the iterations done; a Python error there (Ctrl-C's
+/// `KeyboardInterrupt` among them) asks `work` to stop through `control`. Returns `work`'s
+/// result (or its panic's message, or why no pool could be started) and that error.
 fn run_detached<T: Send>(
     py: Python<'_>,
     control: &Control,
     progress: Option<&Py<PyAny>>,
+    tasks: usize,
     work: impl FnOnce() -> T + Send,
 ) -> (std::result::Result<T, String>, Option<PyErr>) {
+    // A single task runs on the scoped thread itself: a pool would only add a thread that
+    // waits for work beside the busy ones (two Python threads each running searches of one
+    // run on pools of one thread: 1.74-1.79 ms a search against 1.20-1.32 ms on rayon's
+    // global pool, measured).
+    let lease = match tasks {
+        0 | 1 => None,
+        _ => match Lease::take(tasks) {
+            Ok(lease) => Some(lease),
+            Err(message) => return (Err(message), None),
+        },
+    };
     py.detach(|| {
         std::thread::scope(|scope| {
             let (sender, receiver) = mpsc::channel();
+            let lease = &lease;
             scope.spawn(move || {
-                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match lease {
+                    Some(lease) => lease.install(work),
+                    None => work(),
+                }));
                 let _ = sender.send(result.map_err(|panic| panic_message(panic.as_ref())));
             });
             let mut python_error: Option<PyErr> = None;
