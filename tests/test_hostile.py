@@ -690,3 +690,16 @@ def test_vias_after_checks_its_time_as_sampling_does(trajectory):
         trajectory.vias_after(trajectory.duration + 1.0)
     with pytest.raises(hstraj.ArgumentTypeError, match="t must be a real number"):
         trajectory.vias_after("1")
+
+
+@pytest.mark.parametrize("data", [None, [1, 2], "waypoints", 3.0])
+def test_from_dict_takes_a_mapping_only(data):
+    # None and a list raised Python's TypeError; a string was read as its characters.
+    with pytest.raises(hstraj.ArgumentTypeError, match="from_dict takes a mapping"):
+        hstraj.Problem.from_dict(data)
+
+
+def test_from_dict_names_an_unknown_key_of_any_type():
+    # Keys of mixed types failed to sort: TypeError instead of the unknown key's name.
+    with pytest.raises(InvalidArgumentError, match=r"unknown key ('zzz'|1) \(known: "):
+        hstraj.Problem.from_dict({**P.to_dict(), 1: 2, "zzz": 3})

@@ -3,6 +3,7 @@ evaluation of interval times."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, Dict, Optional
 
 import numpy as np
@@ -593,8 +594,12 @@ class Problem:
     @classmethod
     def from_dict(cls, data: Dict[str, Any]) -> "Problem":
         """The problem of `to_dict`'s mapping; a key `Problem` does not take, or a missing
-        one, raises `InvalidArgumentError` naming it."""
-        unknown = sorted(set(data) - PROBLEM_KEYS)
+        one, raises `InvalidArgumentError` naming it, and anything but a mapping
+        `ArgumentTypeError` (a list or None raised Python's `TypeError`, a string was read
+        as its characters, keys of mixed types failed to sort)."""
+        if not isinstance(data, Mapping):
+            raise wrong_type(f"from_dict takes a mapping, got {shown(data)} ({type(data).__name__})", "data", data)
+        unknown = sorted(set(data) - PROBLEM_KEYS, key=repr)
         if unknown:
             raise invalid(f"unknown key {shown(unknown[0])} (known: {', '.join(sorted(PROBLEM_KEYS))})", unknown[0])
         missing = [key for key in REQUIRED_KEYS if key not in data]
