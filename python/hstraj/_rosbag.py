@@ -47,16 +47,15 @@ def check_topic(topic) -> str:
     qualified name, without substitutions)."""
     if not isinstance(topic, str):
         raise wrong_type(f"topic must be a string, got {shown(topic)}", "topic", topic)
-    qualified = len(topic) + (0 if topic.startswith("/") else 1)
-    if qualified > TOPIC_MAX_LENGTH:
+    qualified = topic if topic.startswith("/") else "/" + topic
+    if len(qualified) > TOPIC_MAX_LENGTH:
         raise invalid(
-            f"topic {shown(topic)} is {qualified} characters long fully qualified; ROS 2 takes at most"
+            f"topic {shown(topic)} is {len(qualified)} characters long fully qualified; ROS 2 takes at most"
             f" {TOPIC_MAX_LENGTH}",
             "topic",
             value=shown(topic),
         )
-    tokens = topic[1:].split("/") if topic.startswith("/") else topic.split("/")
-    for token in tokens:
+    for token in qualified[1:].split("/"):
         if not token or token[0].isdigit() or not all(c.isascii() and (c.isalnum() or c == "_") for c in token):
             raise invalid(
                 f"topic {shown(topic)} is not a valid ROS 2 topic name (tokens of letters, digits and underscores, "
@@ -64,7 +63,7 @@ def check_topic(topic) -> str:
                 "topic",
                 value=topic,
             )
-    return topic if topic.startswith("/") else "/" + topic
+    return qualified
 
 
 def check_new_bag(path) -> Path:
