@@ -212,6 +212,9 @@ FREE_KNOT_SOLVE = textwrap.dedent(
     """
     import hstraj
     problem = hstraj.paper_problem().with_free_knots(4)
+    # The solve's lazy imports (SciPy for the BLAS controller, casadi) before the clock: on a
+    # loaded CI the signal 1 s after "started" landed inside SciPy's import, before any point.
+    hstraj.solve(hstraj.paper_problem(), method="ipopt")
     print("started", flush=True)
     try:
         hstraj.solve(problem, method="ipopt")
