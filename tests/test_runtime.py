@@ -212,9 +212,6 @@ FREE_KNOT_SOLVE = textwrap.dedent(
     """
     import hstraj
     problem = hstraj.paper_problem().with_free_knots(4)
-    # The solve's lazy imports (SciPy for the BLAS controller, casadi) before the clock: on a
-    # loaded CI the signal 1 s after "started" landed inside SciPy's import, before any point.
-    hstraj.solve(hstraj.paper_problem(), method="ipopt")
     print("started", flush=True)
     try:
         hstraj.solve(problem, method="ipopt")
@@ -228,9 +225,10 @@ FREE_KNOT_SOLVE = textwrap.dedent(
 
 
 def test_ctrl_c_in_the_free_knot_continuation_gives_a_motion_of_the_callers_problem():
-    child = subprocess.Popen(
-        [sys.executable, "-c", FREE_KNOT_SOLVE], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
+    # The solve's lazy imports (SciPy for the BLAS controller, casadi) before "started": on a
+    # loaded CI the signal 1 s after it landed inside SciPy's import, before any point.
+    code = 'import hstraj\nhstraj.solve(hstraj.paper_problem(), method="ipopt")\n' + FREE_KNOT_SOLVE
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert child.stdout.readline().strip() == "started"
     time.sleep(1.0)  # inside the continuation's first levels (the whole solve takes seconds)
     child.send_signal(signal.SIGINT)
